@@ -1,0 +1,97 @@
+cmake_minimum_required(VERSION 3.25)
+project(grains VERSION 0.1.0 DESCRIPTION "Discrete simulation of granular materials" LANGUAGES C CXX)  # C: FindHDF5 probes with a C compiler
+
+# ---------------------------------------------------------------------------------------------
+# Options
+option(GRAINS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRAINS_WERROR "Treat compiler warnings as errors" ON)
+option(GRAINS_TESTS "Build the Catch2 tests" ON)
+option(GRAINS_BENCHMARKS "Build the benchmark programs (bench/)" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+# ---------------------------------------------------------------------------------------------
+# Dependencies: Debian 12 packages only (see setup.sh), nothing downloaded at configure time.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)             # libeigen3-dev
+find_package(CHOLMOD REQUIRED)                          # libsuitesparse-dev (cmake/FindCHOLMOD)
+find_package(Boost 1.74 REQUIRED COMPONENTS graph)      # libboost-graph-dev
+find_package(HDF5 REQUIRED COMPONENTS C)                # libhdf5-dev
+find_package(tomlplusplus 3 REQUIRED)                   # libtomlplusplus-dev
+find_package(CLI11 2 REQUIRED)                          # libcli11-dev
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+if(GRAINS_TESTS)
+  find_package(Catch2 2.13 REQUIRED)                    # catch2 (v2, single header)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Flags shared by every target of the project.
+add_library(grains_flags INTERFACE)
+target_compile_options(grains_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+  # Determinism: no fused multiply-add contraction, so that the same source gives the same
+  # rounding whatever the optimiser decides (see docs/architecture.md, "Determinism").
+  -ffp-contract=off)
+if(GRAINS_WERROR)
+  target_compile_options(grains_flags INTERFACE -Werror)
+endif()
+target_compile_options(grains_flags INTERFACE $<$<CONFIG:Release>:-O3>)
+if(GRAINS_SANITIZE)
+  target_compile_options(grains_flags INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(grains_flags INTERFACE -fsanitize=address,undefined)
+endif()
+target_compile_definitions(grains_flags INTERFACE GRAINS_VERSION="${PROJECT_VERSION}")
+
+# Sources are gathered per folder: a file's folder says which library it belongs to.
+function(grains_library name folder)
+  file(GLOB_RECURSE _sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp")
+  list(FILTER _sources EXCLUDE REGEX "/problems/cli/main\\.cpp$")
+  if(_sources)
+    add_library(${name} STATIC ${_sources})
+  else()
+    add_library(${name} INTERFACE)
+  endif()
+endfunction()
+
+# Links a grains library to its dependencies, whether it has sources yet or not.
+function(grains_link name)
+  get_target_property(_type ${name} TYPE)
+  if(_type STREQUAL "INTERFACE_LIBRARY")
+    target_link_libraries(${name} INTERFACE ${ARGN})
+  else()
+    target_link_libraries(${name} PUBLIC ${ARGN})
+  endif()
+endfunction()
+
+grains_library(grains_core core)
+target_include_directories(grains_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(grains_core PUBLIC grains_flags Eigen3::Eigen Boost::graph HDF5::HDF5
+                                         tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX
+                                         CHOLMOD::CHOLMOD)
+
+grains_library(grains_laws laws)
+grains_link(grains_laws grains_core)
+
+grains_library(grains_solvers solvers)
+grains_link(grains_solvers grains_core grains_laws)
+
+grains_library(grains_problems problems)
+grains_link(grains_problems grains_solvers CLI11::CLI11)
+
+add_executable(grains problems/cli/main.cpp)
+target_link_libraries(grains PRIVATE grains_problems)
+
+if(GRAINS_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRAINS_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,87 @@
+#pragma once
+// Boundaries: the box (with its periodic axes) and walls as half-spaces.
+//
+// Periodic axes. Positions are kept wrapped into [lower, upper) on periodic axes; each grain
+// counts how many box lengths it has been wrapped by (State::image), like LAMMPS's image flags,
+// so that unwrapped trajectories can be recovered and contacts keep their identity across wraps.
+//
+// A contact between grain i and the periodic image of grain j uses the branch vector
+//     ℓ = x_j + s ⊙ L − x_i,        s ∈ ℤ^D (the "shift"), L = upper − lower,
+// with s nonzero only on periodic axes. In contact keys the shift is stored in its
+// wrap-invariant form  s' = s + n_i − n_j  (n = image counters), which does not change when
+// either grain is wrapped.
+#include "core/space.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace grains {
+
+template <int D>
+using ImageCount = Eigen::Matrix<std::int32_t, D, 1>;
+
+template <int D>
+struct Box {
+    bool defined = false; // no [box] table: no periodic axes, grid bounds from the grains
+    Vec<D> lower = Vec<D>::Zero();
+    Vec<D> upper = Vec<D>::Zero();
+    std::array<bool, D> periodic{};
+
+    Vec<D> length() const { return upper - lower; }
+
+    bool any_periodic() const {
+        for (bool p : periodic) {
+            if (p) {
+                return true;
+            }
+        }
+        return false;
+    }
+
+    // Wraps x into [lower, upper) on periodic axes, counting the wraps in n. A non-finite
+    // coordinate is left alone: divergence is the method's to report, not the box's.
+    void wrap(Vec<D>& x, ImageCount<D>& n) const {
+        for (int a = 0; a < D; ++a) {
+            if (!periodic[a] || !std::isfinite(x[a])) {
+                continue;
+            }
+            const double L = upper[a] - lower[a];
+            if (x[a] >= lower[a] && x[a] < upper[a]) {
+                continue;
+            }
+            const double k = std::floor((x[a] - lower[a]) / L);
+            x[a] -= k * L;
+            n[a] += static_cast<std::int32_t>(k);
+            // Rounding can leave x exactly on the upper face or a hair below the lower one.
+            if (x[a] >= upper[a]) {
+                x[a] -= L;
+                ++n[a];
+            } else if (x[a] < lower[a]) {
+                x[a] += L;
+                --n[a];
+            }
+        }
+    }
+
+    // s ⊙ L for an integer shift s (zero on non-periodic axes by construction of s).
+    template <class Shift>
+    Vec<D> offset(const Shift& s) const {
+        Vec<D> o;
+        for (int a = 0; a < D; ++a) {
+            o[a] = static_cast<double>(s[a]) * (upper[a] - lower[a]);
+        }
+        return o;
+    }
+};
+
+// A wall is the half-space {x : (x − p)·n ≥ 0}: grains stay on the side the unit normal n points
+// to. Its reference point moves with the imposed velocity: p(t) = point + velocity · t.
+template <int D>
+struct Wall {
+    Vec<D> point = Vec<D>::Zero();
+    Vec<D> normal = Vec<D>::UnitY();
+    Vec<D> velocity = Vec<D>::Zero();
+};
+
+} // namespace grains

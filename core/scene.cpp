@@ -1,0 +1,114 @@
+#include "core/scene.hpp"
+
+#include "core/errors.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace grains {
+
+template <int D>
+void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, double diameter,
+               double density, const Spin<D>& angular_velocity,
+               const Orientation<D>& orientation) {
+    GrainProperties& g = scene.grains;
+    g.diameter.push_back(diameter);
+    g.density.push_back(density);
+    const double m = grain_mass<D>(diameter, density);
+    g.mass.push_back(m);
+    g.inertia.push_back(grain_inertia<D>(m, diameter));
+
+    State<D>& s = scene.initial;
+    s.position.push_back(position);
+    s.velocity.push_back(velocity);
+    s.angular_velocity.push_back(angular_velocity);
+    s.orientation.push_back(orientation);
+    s.image.push_back(ImageCount<D>::Zero());
+}
+
+namespace {
+
+template <int D>
+bool finite(const Vec<D>& v) {
+    return v.allFinite();
+}
+
+[[noreturn]] void fail(const std::string& what) { throw SceneError("scene: " + what); }
+
+} // namespace
+
+template <int D>
+void validate(const Scene<D>& scene) {
+    std::ostringstream why;
+    if (!(scene.duration > 0.0) || !std::isfinite(scene.duration)) {
+        fail("duration must be > 0");
+    }
+    if (!(scene.output_interval > 0.0) || !std::isfinite(scene.output_interval)) {
+        fail("output_interval must be > 0");
+    }
+    if (!finite<D>(scene.gravity)) {
+        fail("gravity must be finite");
+    }
+    const GrainProperties& g = scene.grains;
+    const State<D>& s = scene.initial;
+    const std::size_t n = g.size();
+    if (g.density.size() != n || g.mass.size() != n || g.inertia.size() != n ||
+        s.position.size() != n || s.velocity.size() != n || s.angular_velocity.size() != n ||
+        s.orientation.size() != n || s.image.size() != n) {
+        fail("grain arrays of different lengths");
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::string grain = "grain " + std::to_string(i) + ": ";
+        if (!(g.diameter[i] > 0.0) || !std::isfinite(g.diameter[i])) {
+            fail(grain + "diameter must be > 0");
+        }
+        if (!(g.density[i] > 0.0) || !std::isfinite(g.density[i])) {
+            fail(grain + "density must be > 0");
+        }
+        if (!finite<D>(s.position[i]) || !finite<D>(s.velocity[i])) {
+            fail(grain + "position and velocity must be finite");
+        }
+    }
+    for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+        const Wall<D>& wall = scene.walls[w];
+        const std::string name = "wall " + std::to_string(w) + ": ";
+        if (!finite<D>(wall.point) || !finite<D>(wall.velocity)) {
+            fail(name + "point and velocity must be finite");
+        }
+        if (std::abs(wall.normal.norm() - 1.0) > 1e-12) {
+            fail(name + "normal must be a unit vector");
+        }
+    }
+    const LawParameters& law = scene.law;
+    if (law.friction < 0.0 || !std::isfinite(law.friction)) {
+        fail("law.friction must be >= 0");
+    }
+    if (!(law.restitution >= 0.0 && law.restitution <= 1.0)) {
+        fail("law.restitution must be in [0, 1]");
+    }
+    if (!(law.tangential_restitution >= -1.0 && law.tangential_restitution <= 1.0)) {
+        fail("law.tangential_restitution must be in [-1, 1]");
+    }
+    if (law.kn < 0.0 || !std::isfinite(law.kn)) {
+        fail("law.kn must be > 0");
+    }
+    if (!(law.poisson_ratio > 0.0 && law.poisson_ratio < 0.5)) {
+        fail("law.poisson_ratio must be in (0, 0.5)");
+    }
+    if (scene.box.defined) {
+        for (int a = 0; a < D; ++a) {
+            if (!(scene.box.upper[a] > scene.box.lower[a])) {
+                fail("box: upper must exceed lower on every axis");
+            }
+        }
+    }
+}
+
+template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, double, double,
+                           const Spin<2>&, const Orientation<2>&);
+template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double,
+                           const Spin<3>&, const Orientation<3>&);
+template void validate<2>(const Scene<2>&);
+template void validate<3>(const Scene<3>&);
+
+} // namespace grains

@@ -1,0 +1,111 @@
+#pragma once
+// Scene<D>: the immutable description of a problem (MuJoCo's mjModel, Drake's System): grains,
+// walls, box, gravity, contact law, run length, outputs and the settings of each method. Built
+// by the scene-file reader (core/scene_reader.hpp) or from C++ code, then validated once by
+// validate(); every method takes it as `const Scene<D>&`.
+#include "core/boundary.hpp"
+#include "core/space.hpp"
+#include "core/state.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace grains {
+
+enum class NormalLaw { linear, hertz };
+
+// The [law] table. Parameters a method does not use are ignored by it (and reported as such):
+// cd and ed ignore stiffnesses (rigid limit), md turns restitution into a viscous damping.
+struct LawParameters {
+    NormalLaw normal = NormalLaw::linear;
+    double kn = 0.0;                      // normal stiffness K_N (force/length), linear law; 0 = unset
+    double kt = -1.0;                     // tangential stiffness K_T; < 0 = unset, defaults to kn/2
+    double youngs_modulus = 0.0;          // E (pressure), Hertz law; 0 = unset
+    double poisson_ratio = 0.3;           // ν, Hertz–Mindlin
+    double friction = 0.0;                // Coulomb coefficient μ
+    double restitution = 1.0;             // normal restitution e_N
+    double tangential_restitution = 0.0;  // tangential restitution e_T (cd, ed)
+
+    bool has_kn() const { return kn > 0.0; }
+    double tangential_stiffness() const { return kt >= 0.0 ? kt : kn / 2.0; }
+};
+
+// Method tables. Each method reads its own; keys are documented in docs/scene-file.md.
+struct FreeSettings {};
+
+struct MdSettings {
+    double timestep = 0.0;             // 0 = automatic (a fraction of the collision time τ_c)
+    bool allow_initial_overlap = false;  // accept grains overlapping at t = 0
+};
+
+struct CdSettings {
+    double timestep = 0.0;             // fixed step; required by cd
+    std::string solver = "nsgs";       // "nsgs" | "apgd"
+    double tolerance = 1e-10;          // on the Siconos-normalised natural-map residual
+    int max_iterations = 10000;        // per step
+};
+
+struct EdSettings {};
+
+// Grain properties that do not change during a run: structure of arrays by grain index.
+struct GrainProperties {
+    std::vector<double> diameter; // (n)
+    std::vector<double> density;  // (n) mass per unit area in 2D, per unit volume in 3D
+    std::vector<double> mass;     // (n) derived: grain_mass<D>(d, ρ)
+    std::vector<double> inertia;  // (n) derived: grain_inertia<D>(m, d)
+
+    std::size_t size() const { return diameter.size(); }
+};
+
+template <int D>
+struct Scene {
+    static constexpr int dimension = D;
+
+    // Run
+    double duration = 0.0;        // simulated time
+    double output_interval = 0.0; // between frames and series rows
+    std::uint64_t seed = 1;       // every random choice derives from it
+    Vec<D> gravity = Vec<D>::Zero();
+
+    // Bodies and boundary
+    GrainProperties grains;
+    State<D> initial;             // t = 0 positions, velocities, orientations, spins
+    std::vector<Wall<D>> walls;
+    Box<D> box;
+
+    // Interaction and methods
+    LawParameters law;
+    FreeSettings free;
+    MdSettings md;
+    CdSettings cd;
+    EdSettings ed;
+
+    // Provenance: the scene file's text (stored in every output file) and its name.
+    std::string source_name;
+    std::string source_text;
+
+    std::size_t grain_count() const { return grains.size(); }
+    std::size_t wall_count() const { return walls.size(); }
+    std::size_t body_count() const { return grains.size() + walls.size(); }
+};
+
+// Adds a grain (C++ scene building); mass and inertia are derived from diameter and density.
+template <int D>
+void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, double diameter,
+               double density, const Spin<D>& angular_velocity = zero_spin<D>(),
+               const Orientation<D>& orientation = identity_orientation<D>());
+
+// Checks the physical ranges and the consistency of a scene built in C++ (the file reader
+// checks each key as it reads it, with the key's position in the file). Throws SceneError.
+template <int D>
+void validate(const Scene<D>& scene);
+
+extern template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, double, double,
+                                  const Spin<2>&, const Orientation<2>&);
+extern template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double,
+                                  const Spin<3>&, const Orientation<3>&);
+extern template void validate<2>(const Scene<2>&);
+extern template void validate<3>(const Scene<3>&);
+
+} // namespace grains

@@ -1,0 +1,111 @@
+#pragma once
+// Vectors and rotations in the two dimensions the framework supports.
+//
+//   D = 2: disks. A spin is a scalar ω (rotation about the out-of-plane axis), an orientation is
+//          an angle θ; the cross product of two plane vectors is the scalar a_x b_y − a_y b_x and
+//          ω × r = ω (−r_y, r_x).
+//   D = 3: spheres. A spin is a vector ω, an orientation is a unit quaternion q (stored w, x, y, z
+//          in files; Eigen keeps x, y, z, w in memory).
+//
+// Physics kernels are written once as templates on D with these helpers.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <numbers>
+
+namespace grains {
+
+template <int D>
+using Vec = Eigen::Matrix<double, D, 1>;
+
+template <int D>
+struct Rotation;
+
+template <>
+struct Rotation<2> {
+    using Spin = double;        // ω about the out-of-plane axis
+    using Orientation = double; // angle θ
+    static constexpr int spin_components = 1;
+    static constexpr int orientation_components = 1;
+};
+
+template <>
+struct Rotation<3> {
+    using Spin = Eigen::Vector3d;
+    using Orientation = Eigen::Quaterniond;
+    static constexpr int spin_components = 3;
+    static constexpr int orientation_components = 4;
+};
+
+template <int D>
+using Spin = typename Rotation<D>::Spin;
+template <int D>
+using Orientation = typename Rotation<D>::Orientation;
+
+template <int D>
+inline Spin<D> zero_spin() {
+    if constexpr (D == 2) {
+        return 0.0;
+    } else {
+        return Eigen::Vector3d::Zero();
+    }
+}
+
+template <int D>
+inline Orientation<D> identity_orientation() {
+    if constexpr (D == 2) {
+        return 0.0;
+    } else {
+        return Eigen::Quaterniond::Identity();
+    }
+}
+
+inline double cross(const Vec<2>& a, const Vec<2>& b) { return a.x() * b.y() - a.y() * b.x(); }
+inline Vec<2> cross(double w, const Vec<2>& r) { return Vec<2>(-w * r.y(), w * r.x()); }
+inline Vec<3> cross(const Vec<3>& a, const Vec<3>& b) { return a.cross(b); }
+
+// |ω|² for the rotational kinetic energy I ω²/2.
+inline double squared_norm(double w) { return w * w; }
+inline double squared_norm(const Eigen::Vector3d& w) { return w.squaredNorm(); }
+
+// Orientation after a rotation at constant spin ω during dt: θ + ω dt in 2D, and in 3D
+// q ← exp(ω dt / 2) ⊗ q (ω in the fixed frame), renormalised.
+inline double rotated(double theta, double w, double dt) { return theta + w * dt; }
+inline Eigen::Quaterniond rotated(const Eigen::Quaterniond& q, const Eigen::Vector3d& w,
+                                  double dt) {
+    const double angle = w.norm() * dt;
+    if (angle == 0.0) {
+        return q;
+    }
+    const Eigen::Quaterniond dq(Eigen::AngleAxisd(angle, w.normalized()));
+    return (dq * q).normalized();
+}
+
+// Grain mass and moment of inertia from diameter d and density ρ. In 2D the density is per unit
+// area: disk m = ρ π d²/4, I = m d²/8. In 3D: sphere m = ρ π d³/6, I = m d²/10.
+template <int D>
+inline double grain_mass(double diameter, double density) {
+    if constexpr (D == 2) {
+        return density * std::numbers::pi * diameter * diameter / 4.0;
+    } else {
+        return density * std::numbers::pi * diameter * diameter * diameter / 6.0;
+    }
+}
+
+template <int D>
+inline double grain_inertia(double mass, double diameter) {
+    if constexpr (D == 2) {
+        return mass * diameter * diameter / 8.0;
+    } else {
+        return mass * diameter * diameter / 10.0;
+    }
+}
+
+// Grain volume (area in 2D), for solid fractions.
+template <int D>
+inline double grain_volume(double diameter) {
+    return grain_mass<D>(diameter, 1.0);
+}
+
+} // namespace grains

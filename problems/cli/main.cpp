@@ -1,0 +1,2 @@
+#include <cstdio>
+int main() { std::puts("grains " GRAINS_VERSION); return 0; }

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# grains set-up: installs the Debian packages the project needs (idempotent), builds, and runs.
+#
+#   ./setup.sh demo    install, build (release), run the built-in two-grain collision with every
+#                      method and write its HDF5 files under build/demo/
+#   ./setup.sh test    install, build release and ASan+UBSan, run every test under both
+#   ./setup.sh build   install and build the release tree only
+#   ./setup.sh deps    install the packages only
+set -euo pipefail
+cd "$(dirname "$0")"
+
+# Build and run dependencies; python3-h5py and python3-matplotlib serve the post-processing
+# scripts under /usr/bin/python3.
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libsuitesparse-dev libboost-graph-dev libhdf5-dev
+  catch2 libtomlplusplus-dev libcli11-dev libfclib-dev
+  python3-h5py python3-matplotlib
+)
+
+as_root() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
+}
+
+deps() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "setup: installing ${missing[*]}" >&2
+    as_root apt-get update -q
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+      "${missing[@]}"
+  fi
+}
+
+build() {
+  local preset=$1
+  cmake --preset "$preset" >/dev/null
+  cmake --build --preset "$preset" -j "$(nproc)"
+}
+
+case "${1:-}" in
+  deps)
+    deps ;;
+  build)
+    deps; build release ;;
+  demo)
+    deps; build release
+    mkdir -p build/demo
+    build/release/grains demo --out build/demo ;;
+  test)
+    deps
+    build release
+    ctest --preset release
+    build asan
+    ctest --preset asan ;;
+  *)
+    sed -n '2,9p' "$0" >&2
+    exit 1 ;;
+esac
