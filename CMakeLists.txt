@@ -38,6 +38,10 @@ target_compile_options(grains_flags INTERFACE
   # Determinism: no fused multiply-add contraction, so that the same source gives the same
   # rounding whatever the optimiser decides (see docs/architecture.md, "Determinism").
   -ffp-contract=off)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports a false -Wrestrict on `"literal" + std::string&&` at -O3 (GCC bug 105329).
+  target_compile_options(grains_flags INTERFACE -Wno-restrict)
+endif()
 if(GRAINS_WERROR)
   target_compile_options(grains_flags INTERFACE -Werror)
 endif()
@@ -84,6 +88,13 @@ grains_link(grains_solvers grains_core grains_laws)
 
 grains_library(grains_problems problems)
 grains_link(grains_problems grains_solvers CLI11::CLI11)
+# Scenes built into the program (`grains demo`), embedded from their .toml files.
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/two_grains.toml" GRAINS_SCENE_TWO_GRAINS)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/two_grains.toml")
+configure_file(problems/scenes/builtin_scenes.hpp.in
+               "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/scenes/builtin_scenes.hpp" @ONLY)
+target_include_directories(grains_problems PUBLIC "${CMAKE_CURRENT_BINARY_DIR}/generated")
 
 add_executable(grains problems/cli/main.cpp)
 target_link_libraries(grains PRIVATE grains_problems)

@@ -9,8 +9,7 @@ namespace grains {
 
 template <int D>
 void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, double diameter,
-               double density, const Spin<D>& angular_velocity,
-               const Orientation<D>& orientation) {
+               double density, const Spin<D>& angular_velocity, const Orientation<D>& orientation) {
     GrainProperties& g = scene.grains;
     g.diameter.push_back(diameter);
     g.density.push_back(density);
@@ -33,7 +32,9 @@ bool finite(const Vec<D>& v) {
     return v.allFinite();
 }
 
-[[noreturn]] void fail(const std::string& what) { throw SceneError("scene: " + what); }
+[[noreturn]] void fail(const std::string& what) {
+    throw SceneError("scene: " + what);
+}
 
 } // namespace
 
@@ -104,10 +105,10 @@ void validate(const Scene<D>& scene) {
     }
 }
 
-template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, double, double,
-                           const Spin<2>&, const Orientation<2>&);
-template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double,
-                           const Spin<3>&, const Orientation<3>&);
+template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, double, double, const Spin<2>&,
+                           const Orientation<2>&);
+template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double, const Spin<3>&,
+                           const Orientation<3>&);
 template void validate<2>(const Scene<2>&);
 template void validate<3>(const Scene<3>&);
 

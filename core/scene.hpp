@@ -19,13 +19,13 @@ enum class NormalLaw { linear, hertz };
 // cd and ed ignore stiffnesses (rigid limit), md turns restitution into a viscous damping.
 struct LawParameters {
     NormalLaw normal = NormalLaw::linear;
-    double kn = 0.0;                      // normal stiffness K_N (force/length), linear law; 0 = unset
-    double kt = -1.0;                     // tangential stiffness K_T; < 0 = unset, defaults to kn/2
-    double youngs_modulus = 0.0;          // E (pressure), Hertz law; 0 = unset
-    double poisson_ratio = 0.3;           // ν, Hertz–Mindlin
-    double friction = 0.0;                // Coulomb coefficient μ
-    double restitution = 1.0;             // normal restitution e_N
-    double tangential_restitution = 0.0;  // tangential restitution e_T (cd, ed)
+    double kn = 0.0;             // normal stiffness K_N (force/length), linear law; 0 = unset
+    double kt = -1.0;            // tangential stiffness K_T; < 0 = unset, defaults to kn/2
+    double youngs_modulus = 0.0; // E (pressure), Hertz law; 0 = unset
+    double poisson_ratio = 0.3;  // ν, Hertz–Mindlin
+    double friction = 0.0;       // Coulomb coefficient μ
+    double restitution = 1.0;    // normal restitution e_N
+    double tangential_restitution = 0.0; // tangential restitution e_T (cd, ed)
 
     bool has_kn() const { return kn > 0.0; }
     double tangential_stiffness() const { return kt >= 0.0 ? kt : kn / 2.0; }
@@ -35,15 +35,15 @@ struct LawParameters {
 struct FreeSettings {};
 
 struct MdSettings {
-    double timestep = 0.0;             // 0 = automatic (a fraction of the collision time τ_c)
-    bool allow_initial_overlap = false;  // accept grains overlapping at t = 0
+    double timestep = 0.0;              // 0 = automatic (a fraction of the collision time τ_c)
+    bool allow_initial_overlap = false; // accept grains overlapping at t = 0
 };
 
 struct CdSettings {
-    double timestep = 0.0;             // fixed step; required by cd
-    std::string solver = "nsgs";       // "nsgs" | "apgd"
-    double tolerance = 1e-10;          // on the Siconos-normalised natural-map residual
-    int max_iterations = 10000;        // per step
+    double timestep = 0.0;       // fixed step; required by cd
+    std::string solver = "nsgs"; // "nsgs" | "apgd"
+    double tolerance = 1e-10;    // on the Siconos-normalised natural-map residual
+    int max_iterations = 10000;  // per step
 };
 
 struct EdSettings {};
@@ -70,7 +70,7 @@ struct Scene {
 
     // Bodies and boundary
     GrainProperties grains;
-    State<D> initial;             // t = 0 positions, velocities, orientations, spins
+    State<D> initial; // t = 0 positions, velocities, orientations, spins
     std::vector<Wall<D>> walls;
     Box<D> box;
 
@@ -84,6 +84,7 @@ struct Scene {
     // Provenance: the scene file's text (stored in every output file) and its name.
     std::string source_name;
     std::string source_text;
+    std::vector<std::string> overrides; // --set key=value, applied after the file
 
     std::size_t grain_count() const { return grains.size(); }
     std::size_t wall_count() const { return walls.size(); }

@@ -61,17 +61,29 @@ inline Orientation<D> identity_orientation() {
     }
 }
 
-inline double cross(const Vec<2>& a, const Vec<2>& b) { return a.x() * b.y() - a.y() * b.x(); }
-inline Vec<2> cross(double w, const Vec<2>& r) { return Vec<2>(-w * r.y(), w * r.x()); }
-inline Vec<3> cross(const Vec<3>& a, const Vec<3>& b) { return a.cross(b); }
+inline double cross(const Vec<2>& a, const Vec<2>& b) {
+    return a.x() * b.y() - a.y() * b.x();
+}
+inline Vec<2> cross(double w, const Vec<2>& r) {
+    return Vec<2>(-w * r.y(), w * r.x());
+}
+inline Vec<3> cross(const Vec<3>& a, const Vec<3>& b) {
+    return a.cross(b);
+}
 
 // |ω|² for the rotational kinetic energy I ω²/2.
-inline double squared_norm(double w) { return w * w; }
-inline double squared_norm(const Eigen::Vector3d& w) { return w.squaredNorm(); }
+inline double squared_norm(double w) {
+    return w * w;
+}
+inline double squared_norm(const Eigen::Vector3d& w) {
+    return w.squaredNorm();
+}
 
 // Orientation after a rotation at constant spin ω during dt: θ + ω dt in 2D, and in 3D
 // q ← exp(ω dt / 2) ⊗ q (ω in the fixed frame), renormalised.
-inline double rotated(double theta, double w, double dt) { return theta + w * dt; }
+inline double rotated(double theta, double w, double dt) {
+    return theta + w * dt;
+}
 inline Eigen::Quaterniond rotated(const Eigen::Quaterniond& q, const Eigen::Vector3d& w,
                                   double dt) {
     const double angle = w.norm() * dt;

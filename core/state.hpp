@@ -12,12 +12,12 @@ namespace grains {
 template <int D>
 struct State {
     double time = 0.0;
-    std::vector<Vec<D>> position;               // (n × D) centres, wrapped on periodic axes
-    std::vector<Vec<D>> velocity;               // (n × D)
-    std::vector<Orientation<D>> orientation;    // (n) angle θ in 2D, unit quaternion in 3D
-    std::vector<Spin<D>> angular_velocity;      // (n) ω: scalar in 2D, (n × 3) in 3D
-    std::vector<ImageCount<D>> image;           // (n × D) periodic wraps of each grain
-    std::vector<Vec<D>> wall_point;             // (walls × D) current reference point of walls
+    std::vector<Vec<D>> position;            // (n × D) centres, wrapped on periodic axes
+    std::vector<Vec<D>> velocity;            // (n × D)
+    std::vector<Orientation<D>> orientation; // (n) angle θ in 2D, unit quaternion in 3D
+    std::vector<Spin<D>> angular_velocity;   // (n) ω: scalar in 2D, (n × 3) in 3D
+    std::vector<ImageCount<D>> image;        // (n × D) periodic wraps of each grain
+    std::vector<Vec<D>> wall_point;          // (walls × D) current reference point of walls
 
     std::size_t size() const { return position.size(); }
 

@@ -1,0 +1,302 @@
+#include "core/scene_reader.hpp"
+
+#include "core/errors.hpp"
+#include "core/scene_overrides.hpp"
+#include "core/toml_fields.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace grains {
+
+namespace {
+
+const char* axis_name(int a) {
+    return a == 0 ? "x" : a == 1 ? "y" : "z";
+}
+
+// A top-level table or array of tables, type-checked.
+const toml::table* sub_table(TomlFields& top, std::string_view key) {
+    const toml::node* node = top.raw(key);
+    if (node == nullptr) {
+        return nullptr;
+    }
+    if (!node->is_table()) {
+        top.fail(key, "expected a table [" + std::string(key) + "]");
+    }
+    return node->as_table();
+}
+
+const toml::array* table_array(TomlFields& top, std::string_view key) {
+    const toml::node* node = top.raw(key);
+    if (node == nullptr) {
+        return nullptr;
+    }
+    if (node->is_table()) {
+        top.fail(key, "expected an array of tables: write [[" + std::string(key) + "]]");
+    }
+    if (!node->is_array_of_tables()) {
+        top.fail(key, "expected an array of tables [[" + std::string(key) + "]]");
+    }
+    return node->as_array();
+}
+
+template <int D>
+Spin<D> read_spin(TomlFields& f, std::string_view key) {
+    if constexpr (D == 2) {
+        return f.number(key, Range::any(), 0.0);
+    } else {
+        return f.vector<3>(key, Vec<3>::Zero());
+    }
+}
+
+template <int D>
+Orientation<D> read_orientation(TomlFields& f, std::string_view key) {
+    if constexpr (D == 2) {
+        return f.number(key, Range::any(), 0.0);
+    } else {
+        const std::vector<double> q = f.numbers(key, 4, std::vector<double>{1.0, 0.0, 0.0, 0.0});
+        const Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]); // w, x, y, z
+        if (!(quaternion.norm() > 0.0)) {
+            f.fail(key, "a quaternion [w, x, y, z] must be nonzero");
+        }
+        return quaternion.normalized();
+    }
+}
+
+LawParameters read_law(const toml::table* table, const std::string& path, std::string_view text) {
+    LawParameters law;
+    if (table == nullptr) {
+        return law;
+    }
+    TomlFields f(*table, "[law]", path, text);
+    const std::string normal = f.choice("normal", {"linear", "hertz"}, std::string("linear"));
+    law.normal = normal == "hertz" ? NormalLaw::hertz : NormalLaw::linear;
+    // Parameters of the other normal law are refused rather than ignored: a scene that sets
+    // youngs_modulus with the linear law almost certainly meant something else.
+    const bool linear = law.normal == NormalLaw::linear;
+    for (const char* key : {"kn", "kt"}) {
+        if (!linear && f.has(key)) {
+            f.fail(key,
+                   "is a parameter of normal = \"linear\" (this scene has normal = \"hertz\")");
+        }
+    }
+    for (const char* key : {"youngs_modulus", "poisson_ratio"}) {
+        if (linear && f.has(key)) {
+            f.fail(key,
+                   "is a parameter of normal = \"hertz\" (this scene has normal = \"linear\")");
+        }
+    }
+    law.kn = f.number("kn", Range::positive(), 0.0);
+    law.kt = f.number("kt", Range::non_negative(), -1.0);
+    law.youngs_modulus = f.number("youngs_modulus", Range::positive(), 0.0);
+    law.poisson_ratio = f.number("poisson_ratio", Range::open(0.0, 0.5), 0.3);
+    law.friction = f.number("friction", Range::non_negative(), 0.0);
+    law.restitution = f.number("restitution", Range::closed(0.0, 1.0), 1.0);
+    law.tangential_restitution = f.number("tangential_restitution", Range::closed(-1.0, 1.0), 0.0);
+    f.finish();
+    return law;
+}
+
+template <int D>
+Box<D> read_box(const toml::table* table, const std::string& path, std::string_view text) {
+    Box<D> box;
+    if (table == nullptr) {
+        return box;
+    }
+    TomlFields f(*table, "[box]", path, text);
+    box.defined = true;
+    box.lower = f.vector<D>("lower");
+    box.upper = f.vector<D>("upper");
+    for (int a = 0; a < D; ++a) {
+        if (!(box.upper[a] > box.lower[a])) {
+            f.fail("upper",
+                   std::string("must exceed lower on every axis (axis ") + axis_name(a) + ")");
+        }
+    }
+    const std::vector<bool> periodic = f.booleans("periodic", D, std::vector<bool>(D, false));
+    for (int a = 0; a < D; ++a) {
+        box.periodic[a] = periodic[a];
+    }
+    f.finish();
+    return box;
+}
+
+template <int D>
+void read_walls(Scene<D>& scene, const toml::array* walls, const std::string& path,
+                std::string_view text) {
+    if (walls == nullptr) {
+        return;
+    }
+    for (std::size_t w = 0; w < walls->size(); ++w) {
+        TomlFields f(*walls->get(w)->as_table(), "[[wall]] " + std::to_string(w), path, text);
+        Wall<D> wall;
+        wall.point = f.vector<D>("point");
+        const Vec<D> normal = f.vector<D>("normal");
+        if (!(normal.norm() > 0.0)) {
+            f.fail("normal", "must be a nonzero vector");
+        }
+        wall.normal = normal.normalized();
+        wall.velocity = f.vector<D>("velocity", Vec<D>::Zero());
+        for (int a = 0; a < D; ++a) {
+            if (scene.box.periodic[a] && std::abs(wall.normal[a]) > 1e-12) {
+                f.fail("normal", std::string("a wall cannot cut the periodic axis ") +
+                                     axis_name(a) + ": its normal must have no " + axis_name(a) +
+                                     " component");
+            }
+        }
+        f.finish();
+        scene.walls.push_back(wall);
+        scene.initial.wall_point.push_back(wall.point);
+    }
+}
+
+template <int D>
+void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& path,
+                 std::string_view text) {
+    if (grains == nullptr) {
+        return;
+    }
+    const Box<D>& box = scene.box;
+    for (std::size_t i = 0; i < grains->size(); ++i) {
+        TomlFields f(*grains->get(i)->as_table(), "[[grain]] " + std::to_string(i), path, text);
+        const Vec<D> position = f.vector<D>("position");
+        const Vec<D> velocity = f.vector<D>("velocity", Vec<D>::Zero());
+        const Spin<D> spin = read_spin<D>(f, "angular_velocity");
+        const Orientation<D> orientation = read_orientation<D>(f, "orientation");
+        const double diameter = f.number("diameter", Range::positive());
+        const double density = f.number("density", Range::positive());
+        for (int a = 0; a < D; ++a) {
+            if (box.periodic[a] && !(position[a] >= box.lower[a] && position[a] < box.upper[a])) {
+                std::ostringstream why;
+                why << "must lie in the periodic box on axis " << axis_name(a) << ": ["
+                    << box.lower[a] << ", " << box.upper[a] << ")";
+                f.fail("position", why.str());
+            }
+        }
+        f.finish();
+        add_grain<D>(scene, position, velocity, diameter, density, spin, orientation);
+    }
+}
+
+template <int D>
+void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
+                  std::string_view text) {
+    if (const toml::table* t = sub_table(top, "free")) {
+        TomlFields(*t, "[free]", path, text).finish();
+    }
+    if (const toml::table* t = sub_table(top, "md")) {
+        TomlFields f(*t, "[md]", path, text);
+        scene.md.timestep = f.number("timestep", Range::non_negative(), 0.0);
+        scene.md.allow_initial_overlap = f.boolean("allow_initial_overlap", false);
+        f.finish();
+    }
+    if (const toml::table* t = sub_table(top, "cd")) {
+        TomlFields f(*t, "[cd]", path, text);
+        scene.cd.timestep = f.number("timestep", Range::non_negative(), 0.0);
+        scene.cd.solver = f.choice("solver", {"nsgs", "apgd"}, std::string("nsgs"));
+        scene.cd.tolerance = f.number("tolerance", Range::positive(), 1e-10);
+        scene.cd.max_iterations =
+            static_cast<int>(f.integer("max_iterations", 1, 1'000'000'000, 10000));
+        f.finish();
+    }
+    if (const toml::table* t = sub_table(top, "ed")) {
+        TomlFields(*t, "[ed]", path, text).finish();
+    }
+}
+
+// Periodic axes must be long enough that a grain never touches two images of another grain,
+// nor its own image: L > 2 d_max (the neighbour search relies on it).
+template <int D>
+void check_periodic_lengths(const Scene<D>& scene, const toml::table* box_table,
+                            const std::string& path) {
+    if (!scene.box.defined || scene.grain_count() == 0) {
+        return;
+    }
+    double d_max = 0.0;
+    for (double d : scene.grains.diameter) {
+        d_max = std::max(d_max, d);
+    }
+    for (int a = 0; a < D; ++a) {
+        const double L = scene.box.upper[a] - scene.box.lower[a];
+        if (scene.box.periodic[a] && !(L > 2.0 * d_max)) {
+            std::ostringstream why;
+            why << "[box] periodic axis " << axis_name(a) << " has length " << L
+                << ": it must exceed twice the largest diameter (" << 2.0 * d_max << ")";
+            throw SceneError(where(box_table->source(), path) + why.str());
+        }
+    }
+}
+
+template <int D>
+Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view text,
+                    std::span<const std::string> overrides) {
+    Scene<D> scene;
+    scene.source_name = path;
+    scene.source_text = std::string(text);
+    scene.overrides.assign(overrides.begin(), overrides.end());
+
+    scene.duration = top.number("duration", Range::positive());
+    scene.output_interval = top.number("output_interval", Range::positive(), scene.duration / 100);
+    if (scene.output_interval > scene.duration) {
+        top.fail("output_interval", "must not exceed duration");
+    }
+    scene.seed = static_cast<std::uint64_t>(
+        top.integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1));
+    scene.gravity = top.vector<D>("gravity", Vec<D>::Zero());
+    top.string("description", std::string());
+
+    scene.law = read_law(sub_table(top, "law"), path, text);
+    const toml::table* box_table = sub_table(top, "box");
+    scene.box = read_box<D>(box_table, path, text);
+    read_walls<D>(scene, table_array(top, "wall"), path, text);
+    read_grains<D>(scene, table_array(top, "grain"), path, text);
+    check_periodic_lengths<D>(scene, box_table, path);
+    read_methods<D>(scene, top, path, text);
+    top.finish();
+    validate(scene);
+    return scene;
+}
+
+} // namespace
+
+AnyScene read_scene_text(std::string_view text, std::string_view source_name,
+                         std::span<const std::string> overrides) {
+    const std::string path(source_name);
+    toml::table doc;
+    try {
+        doc = toml::parse(text, path);
+    } catch (const toml::parse_error& e) {
+        throw SceneError(where(e.source(), path) +
+                         "malformed TOML: " + std::string(e.description()));
+    }
+    for (const std::string& assignment : overrides) {
+        apply_override(doc, assignment);
+    }
+    TomlFields top(doc, "", path, text);
+    const int dimension = static_cast<int>(top.integer("dimension", 2, 3));
+    if (dimension == 2) {
+        return read_scene<2>(top, path, text, overrides);
+    }
+    return read_scene<3>(top, path, text, overrides);
+}
+
+AnyScene read_scene_file(const std::filesystem::path& path,
+                         std::span<const std::string> overrides) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        throw SceneError(path.string() + ": cannot open the scene file");
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    return read_scene_text(text.str(), path.string(), overrides);
+}
+
+int dimension_of(const AnyScene& scene) {
+    return scene.index() == 0 ? 2 : 3;
+}
+
+} // namespace grains
