@@ -38,7 +38,8 @@ inline bool key_less(const ContactKey& a, const ContactKey& b) {
 }
 
 inline bool key_equal(const ContactKey& a, const ContactKey& b) {
-    return a.i == b.i && a.j == b.j && a.image == b.image;
+    return a.i == b.i && a.j == b.j && a.image[0] == b.image[0] && a.image[1] == b.image[1] &&
+           a.image[2] == b.image[2];
 }
 
 } // namespace
@@ -86,6 +87,8 @@ std::size_t ContactNetwork<D>::check_and_match(std::span<const ContactKey> keys)
     // stood before, or no_previous. Only matched_ is written, so a throw leaves the network as
     // it was.
     matched_.resize(m);
+    const ContactKey* old = keys_.data();
+    std::int32_t* matched = matched_.data();
     std::size_t kept = 0;
     std::size_t a = 0;
     for (std::size_t c = 0; c < m; ++c) {
@@ -93,7 +96,7 @@ std::size_t ContactNetwork<D>::check_and_match(std::span<const ContactKey> keys)
         const bool wall = k.j >= n;
         const bool bad_image =
             wall ? (k.image[0] | k.image[1] | k.image[2]) != 0 : D == 2 && k.image[2] != 0;
-        if (k.i >= n || k.j <= k.i || k.j >= bodies || bad_image) {
+        if (k.i >= n || k.j <= k.i || k.j >= bodies || bad_image) [[unlikely]] {
             if (k.i >= n) {
                 bad(c, "has i out of range: there are " + std::to_string(grains_) + " grains");
             }
@@ -105,21 +108,25 @@ std::size_t ContactNetwork<D>::check_and_match(std::span<const ContactKey> keys)
             }
             bad(c, "has a nonzero image past dimension " + std::to_string(D));
         }
-        if (c > 0 && !key_less(keys[c - 1], k)) {
+        if (c > 0 && !key_less(keys[c - 1], k)) [[unlikely]] {
             bad(c, key_equal(keys[c - 1], k)
                        ? "repeats keys[" + std::to_string(c - 1) + "]: keys must be unique"
                        : "comes before keys[" + std::to_string(c - 1) + "] " +
                              describe(keys[c - 1]) + ": keys must be sorted by (i, j, image)");
         }
-        while (a < old_m && key_less(keys_[a], k)) {
-            ++a;
+        // Most contacts survive: test equality with the next old key before skipping the old
+        // keys that left.
+        if (a < old_m && !key_equal(old[a], k)) {
+            while (a < old_m && key_less(old[a], k)) {
+                ++a;
+            }
         }
-        if (a < old_m && key_equal(keys_[a], k)) {
-            matched_[c] = static_cast<std::int32_t>(a);
+        if (a < old_m && key_equal(old[a], k)) {
+            matched[c] = static_cast<std::int32_t>(a);
             ++a;
             ++kept;
         } else {
-            matched_[c] = no_previous;
+            matched[c] = no_previous;
         }
     }
     return kept;

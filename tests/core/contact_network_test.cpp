@@ -465,3 +465,40 @@ TEST_CASE("updates are deterministic: the same sequence gives the same bytes", "
     CHECK(std::memcmp(own_a.data(), own_b.data(), own_a.size() * sizeof(double)) == 0);
     CHECK(std::equal(a.keys().begin(), a.keys().end(), b.keys().begin()));
 }
+
+TEST_CASE("updates reuse the buffers once they have grown", "[core][network]") {
+    // The buffers are not reallocated by lists no longer than the longest seen: the data
+    // pointers stay put (a reallocation would move them).
+    ContactNetwork<2> net(50, 1);
+    std::vector<ContactKey> full;
+    for (std::uint32_t i = 0; i < 49; ++i) {
+        full.push_back(key(i, i + 1));
+        full.push_back(key(i, 50));
+    }
+    net.update(full);
+    const std::int32_t* previous_a = net.previous_index().data();
+    net.update(full); // previous_index() alternates between two buffers: both grow now
+    const std::int32_t* previous_b = net.previous_index().data();
+    std::vector<double> own(full.size(), 0.0);
+    const auto* keys = net.keys().data();
+    const auto* force = net.force().data();
+    const auto* normal = net.normal().data();
+    const double* own_data = own.data();
+    std::mt19937 rng(1);
+    for (int step = 0; step < 10; ++step) {
+        std::vector<ContactKey> some;
+        for (const ContactKey& k : full) {
+            if (rng() % 3 != 0) {
+                some.push_back(k);
+            }
+        }
+        net.update(some);
+        net.carry(own, 0.0);
+        CHECK(net.keys().data() == keys);
+        CHECK(net.force().data() == force);
+        CHECK(net.normal().data() == normal);
+        CHECK(own.data() == own_data);
+        const std::int32_t* previous = net.previous_index().data();
+        CHECK((previous == previous_a || previous == previous_b));
+    }
+}
