@@ -57,6 +57,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace grains {
@@ -128,8 +129,8 @@ class ContactNetwork {
     std::span<const ContactStatus> status() const { return status_; }
 
     // The contact graph, rebuilt on the first call after an update (O(bodies + contacts), a few
-    // allocations inside Boost), then cached. Not safe to call from two threads at once before
-    // it is built.
+    // allocations inside Boost), then cached; the reference is valid until the next update. Not
+    // safe to call from two threads at once before it is built.
     const ContactGraph& graph() const;
     bool graph_is_built() const { return graph_built_; }
 
@@ -180,6 +181,8 @@ void carry_in_place(std::span<const std::int32_t> previous_index, Move&& move, F
 template <int D>
 template <class T>
 void ContactNetwork<D>::carry(std::vector<T>& per_contact, const T& fresh) const {
+    static_assert(!std::is_same_v<T, bool>,
+                  "std::vector<bool> packs bits and has no data(): carry std::uint8_t instead");
     if (per_contact.size() != previous_size_) {
         throw std::invalid_argument(
             "ContactNetwork::carry: the array has " + std::to_string(per_contact.size()) +
