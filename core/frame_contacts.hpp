@@ -1,0 +1,39 @@
+#pragma once
+// The contacts of one output frame, as methods report them and the HDF5 writer stores them
+// (docs/output.md): structure of arrays, one entry per contact. Optional fields stay empty when
+// a method does not have them.
+//
+// Conventions: i is a grain; j a body (a grain, or n + w for wall w); the branch vector is
+// x_j + shift ⊙ L − x_i; normal is the unit vector from i towards j; force is the force exerted
+// by i on j, so that a repulsive contact has force · normal > 0.
+#include "core/space.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace grains {
+
+template <int D>
+struct FrameContacts {
+    std::vector<std::uint32_t> i;                  // (m) grain
+    std::vector<std::uint32_t> j;                  // (m) body
+    std::vector<std::array<std::int32_t, D>> shift; // (m × D) raw periodic shift
+    std::vector<Vec<D>> normal;                    // (m × D)
+    std::vector<Vec<D>> force;                     // (m × D)
+    std::vector<double> gap;                       // (m) optional: < 0 is an overlap
+    std::vector<std::uint8_t> status;              // (m) optional: 0 open, 1 sticking, 2 sliding
+
+    std::size_t size() const { return i.size(); }
+    void clear() {
+        i.clear();
+        j.clear();
+        shift.clear();
+        normal.clear();
+        force.clear();
+        gap.clear();
+        status.clear();
+    }
+};
+
+} // namespace grains

@@ -1,0 +1,302 @@
+#include "core/run_reader.hpp"
+
+#include "core/run_layout.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <system_error>
+
+namespace grains {
+
+namespace {
+
+using hdf5::check;
+using hdf5::check_status;
+using hdf5::Handle;
+
+[[noreturn]] void not_a_run(const std::filesystem::path& file, const std::string& why) {
+    throw RunFileError("run file '" + file.string() + "' is not a grains run: " + why);
+}
+
+[[noreturn]] void bad_file(const std::filesystem::path& file, const std::string& why) {
+    throw RunFileError("run file '" + file.string() + "': " + why);
+}
+
+std::size_t series_rows(hid_t group, const char* name, const std::filesystem::path& file) {
+    if (!hdf5::link_exists(group, name)) {
+        bad_file(file, std::string("series /series/") + name + " is missing");
+    }
+    const std::vector<hsize_t> shape = hdf5::dataset_shape(group, name, file);
+    if (shape.size() != 1) {
+        bad_file(file, std::string("series /series/") + name + " is not 1-D");
+    }
+    return static_cast<std::size_t>(shape[0]);
+}
+
+std::size_t nonnegative(std::int64_t value, const char* name, const std::filesystem::path& file) {
+    if (value < 0) {
+        bad_file(file, std::string("attribute '") + name + "' is negative");
+    }
+    return static_cast<std::size_t>(value);
+}
+
+} // namespace
+
+RunReader::RunReader(const std::filesystem::path& file) : path_(file) {
+    const hdf5::QuietErrors quiet;
+    std::error_code error;
+    if (!std::filesystem::exists(file, error)) {
+        throw RunFileError("run file '" + file.string() + "' does not exist");
+    }
+    if (!std::filesystem::is_regular_file(file, error)) {
+        throw RunFileError("run file '" + file.string() + "' is not a regular file");
+    }
+    if (H5Fis_hdf5(file.c_str()) <= 0) {
+        H5Eclear2(H5E_DEFAULT);
+        throw RunFileError("run file '" + file.string() + "' is not an HDF5 file");
+    }
+    file_ =
+        Handle(check(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), path_, "open the file"),
+               H5Fclose);
+    const hid_t root = file_.get();
+    if (!hdf5::attribute_exists(root, "layout")) {
+        not_a_run(path_, "no 'layout' attribute at the root");
+    }
+    const std::int64_t layout = hdf5::read_integer_attribute(root, "layout", path_);
+    if (layout < 1 || layout > run_file_layout) {
+        bad_file(path_, "layout " + std::to_string(layout) + ", this build reads layouts 1 to " +
+                            std::to_string(run_file_layout));
+    }
+    const std::int64_t dimension = hdf5::read_integer_attribute(root, "dimension", path_);
+    if (dimension != 2 && dimension != 3) {
+        bad_file(path_, "dimension " + std::to_string(dimension) + ", expected 2 or 3");
+    }
+    dimension_ = static_cast<int>(dimension);
+    method_ = hdf5::read_string_attribute(root, "method", path_);
+    scene_text_ = hdf5::read_string_attribute(root, "scene", path_);
+    version_ = hdf5::read_string_attribute(root, "version", path_);
+    status_ = hdf5::read_string_attribute(root, "status", path_);
+    seed_ = hdf5::read_unsigned_attribute(root, "seed", path_);
+    grains_ = nonnegative(hdf5::read_integer_attribute(root, "grains", path_), "grains", path_);
+    walls_ = nonnegative(hdf5::read_integer_attribute(root, "walls", path_), "walls", path_);
+    for (const char* group : {"grains", "series", "frames"}) {
+        if (!hdf5::link_exists(root, group)) {
+            not_a_run(path_, std::string("no /") + group + " group");
+        }
+    }
+
+    const Handle series = hdf5::open_group(root, "series", path_);
+    series_names_ = hdf5::read_string_array_attribute(series.get(), "names", path_);
+    series_length_ = series_rows(series.get(), "time", path_);
+    for (const std::string& name : series_names_) {
+        series_length_ = std::min(series_length_, series_rows(series.get(), name.c_str(), path_));
+    }
+    frames_ = count_frames();
+}
+
+std::size_t RunReader::count_frames() const {
+    const Handle frames = hdf5::open_group(file_.get(), "frames", path_);
+    H5G_info_t info{};
+    check_status(H5Gget_info(frames.get(), &info), path_, "count the frames");
+    // The link count is the answer when frames 0 … count−1 are there and no more; during a
+    // commit that splits a B-tree node, a killed writer can leave a node's moved entries
+    // listed twice, and then the frames are counted one by one.
+    const auto links = static_cast<std::size_t>(info.nlinks);
+    if (links == 0) {
+        return 0;
+    }
+    if (hdf5::link_exists(frames.get(), frame_group_name(links - 1).c_str()) &&
+        !hdf5::link_exists(frames.get(), frame_group_name(links).c_str())) {
+        return links;
+    }
+    std::size_t count = 0;
+    while (hdf5::link_exists(frames.get(), frame_group_name(count).c_str())) {
+        ++count;
+    }
+    return count;
+}
+
+Handle RunReader::open_frame(std::size_t frame) const {
+    if (frame >= frames_) {
+        bad_file(path_, "frame " + std::to_string(frame) + " requested, the file holds " +
+                            std::to_string(frames_) + " frames");
+    }
+    const Handle frames = hdf5::open_group(file_.get(), "frames", path_);
+    return hdf5::open_group(frames.get(), frame_group_name(frame).c_str(), path_);
+}
+
+template <int D>
+void RunReader::require_dimension(const char* call) const {
+    if (D != dimension_) {
+        bad_file(path_, "holds a " + std::to_string(dimension_) + "D run, " + call + "<" +
+                            std::to_string(D) + "> reads " + std::to_string(D) + "D");
+    }
+}
+
+GrainProperties RunReader::grain_properties() const {
+    const hdf5::QuietErrors quiet;
+    const Handle group = hdf5::open_group(file_.get(), "grains", path_);
+    GrainProperties g;
+    std::vector<double>* arrays[] = {&g.diameter, &g.density, &g.mass, &g.inertia};
+    const char* names[] = {"diameter", "density", "mass", "inertia"};
+    for (std::size_t a = 0; a < 4; ++a) {
+        arrays[a]->resize(grains_);
+        hdf5::read_dataset(group.get(), names[a], H5T_NATIVE_DOUBLE, grains_, 0, arrays[a]->data(),
+                           path_);
+    }
+    return g;
+}
+
+template <int D>
+std::vector<Wall<D>> RunReader::walls() const {
+    require_dimension<D>("walls");
+    const hdf5::QuietErrors quiet;
+    std::vector<Wall<D>> walls(walls_);
+    if (walls_ == 0) {
+        return walls;
+    }
+    const Handle group = hdf5::open_group(file_.get(), "walls", path_);
+    std::vector<Vec<D>> normal(walls_);
+    std::vector<Vec<D>> velocity(walls_);
+    std::vector<Vec<D>> point(walls_);
+    hdf5::read_dataset(group.get(), "normal", H5T_NATIVE_DOUBLE, walls_, D, normal.data(), path_);
+    hdf5::read_dataset(group.get(), "velocity", H5T_NATIVE_DOUBLE, walls_, D, velocity.data(),
+                       path_);
+    hdf5::read_dataset(group.get(), "point", H5T_NATIVE_DOUBLE, walls_, D, point.data(), path_);
+    for (std::size_t w = 0; w < walls_; ++w) {
+        walls[w] = Wall<D>{point[w], normal[w], velocity[w]};
+    }
+    return walls;
+}
+
+template <int D>
+Box<D> RunReader::box() const {
+    require_dimension<D>("box");
+    const hdf5::QuietErrors quiet;
+    Box<D> box;
+    if (!hdf5::link_exists(file_.get(), "box")) {
+        return box;
+    }
+    const Handle group = hdf5::open_group(file_.get(), "box", path_);
+    const std::vector<double> lower =
+        hdf5::read_double_array_attribute(group.get(), "lower", path_);
+    const std::vector<double> upper =
+        hdf5::read_double_array_attribute(group.get(), "upper", path_);
+    const std::vector<std::int32_t> periodic =
+        hdf5::read_integer_array_attribute(group.get(), "periodic", path_);
+    if (lower.size() != D || upper.size() != D || periodic.size() != D) {
+        bad_file(path_, "box attributes must have " + std::to_string(D) + " entries");
+    }
+    box.defined = true;
+    for (int a = 0; a < D; ++a) {
+        box.lower[a] = lower[a];
+        box.upper[a] = upper[a];
+        box.periodic[a] = periodic[a] != 0;
+    }
+    return box;
+}
+
+double RunReader::frame_time(std::size_t frame) const {
+    const hdf5::QuietErrors quiet;
+    const Handle group = open_frame(frame);
+    return hdf5::read_double_attribute(group.get(), "time", path_);
+}
+
+template <int D>
+State<D> RunReader::read_state(std::size_t frame) const {
+    require_dimension<D>("read_state");
+    const hdf5::QuietErrors quiet;
+    const Handle group = open_frame(frame);
+    const hid_t f = group.get();
+    const std::size_t n = grains_;
+    State<D> s;
+    s.resize(n, walls_);
+    s.time = hdf5::read_double_attribute(f, "time", path_);
+    hdf5::read_dataset(f, "position", H5T_NATIVE_DOUBLE, n, D, s.position.data(), path_);
+    hdf5::read_dataset(f, "velocity", H5T_NATIVE_DOUBLE, n, D, s.velocity.data(), path_);
+    if constexpr (D == 2) {
+        hdf5::read_dataset(f, "angular_velocity", H5T_NATIVE_DOUBLE, n, 1,
+                           s.angular_velocity.data(), path_);
+        hdf5::read_dataset(f, "orientation", H5T_NATIVE_DOUBLE, n, 1, s.orientation.data(), path_);
+    } else {
+        hdf5::read_dataset(f, "angular_velocity", H5T_NATIVE_DOUBLE, n, 3,
+                           s.angular_velocity.data(), path_);
+        std::vector<double> wxyz(4 * n);
+        hdf5::read_dataset(f, "orientation", H5T_NATIVE_DOUBLE, n, 4, wxyz.data(), path_);
+        for (std::size_t g = 0; g < n; ++g) {
+            s.orientation[g] =
+                Eigen::Quaterniond(wxyz[4 * g], wxyz[4 * g + 1], wxyz[4 * g + 2], wxyz[4 * g + 3]);
+        }
+    }
+    hdf5::read_dataset(f, "image", H5T_NATIVE_INT32, n, D, s.image.data(), path_);
+    if (walls_ > 0) {
+        hdf5::read_dataset(f, "wall_point", H5T_NATIVE_DOUBLE, walls_, D, s.wall_point.data(),
+                           path_);
+    }
+    return s;
+}
+
+template <int D>
+FrameContacts<D> RunReader::read_contacts(std::size_t frame) const {
+    require_dimension<D>("read_contacts");
+    const hdf5::QuietErrors quiet;
+    const Handle group = open_frame(frame);
+    const Handle contacts = hdf5::open_group(group.get(), "contacts", path_);
+    const hid_t c = contacts.get();
+    const std::vector<hsize_t> shape = hdf5::dataset_shape(c, "i", path_);
+    if (shape.size() != 1) {
+        bad_file(path_, "contacts/i of frame " + std::to_string(frame) + " is not 1-D");
+    }
+    const auto m = static_cast<std::size_t>(shape[0]);
+    FrameContacts<D> out;
+    out.i.resize(m);
+    out.j.resize(m);
+    out.shift.resize(m);
+    out.normal.resize(m);
+    out.force.resize(m);
+    hdf5::read_dataset(c, "i", H5T_NATIVE_UINT32, m, 0, out.i.data(), path_);
+    hdf5::read_dataset(c, "j", H5T_NATIVE_UINT32, m, 0, out.j.data(), path_);
+    hdf5::read_dataset(c, "shift", H5T_NATIVE_INT32, m, D, out.shift.data(), path_);
+    hdf5::read_dataset(c, "normal", H5T_NATIVE_DOUBLE, m, D, out.normal.data(), path_);
+    hdf5::read_dataset(c, "force", H5T_NATIVE_DOUBLE, m, D, out.force.data(), path_);
+    if (hdf5::link_exists(c, "gap")) {
+        out.gap.resize(m);
+        hdf5::read_dataset(c, "gap", H5T_NATIVE_DOUBLE, m, 0, out.gap.data(), path_);
+    }
+    if (hdf5::link_exists(c, "status")) {
+        out.status.resize(m);
+        hdf5::read_dataset(c, "status", H5T_NATIVE_UINT8, m, 0, out.status.data(), path_);
+    }
+    return out;
+}
+
+std::vector<double> RunReader::read_series(std::string_view name) const {
+    const hdf5::QuietErrors quiet;
+    const bool known = name == "time" || std::find(series_names_.begin(), series_names_.end(),
+                                                   name) != series_names_.end();
+    if (!known) {
+        std::string names = "time";
+        for (const std::string& s : series_names_) {
+            names += ", " + s;
+        }
+        bad_file(path_, "no series '" + std::string(name) + "' (series: " + names + ")");
+    }
+    const Handle group = hdf5::open_group(file_.get(), "series", path_);
+    const std::string dataset_name(name);
+    Handle dataset(check(H5Dopen2(group.get(), dataset_name.c_str(), H5P_DEFAULT), path_,
+                         "open series /series/" + dataset_name),
+                   H5Dclose);
+    return hdf5::read_series_prefix(dataset.get(), series_length_, path_);
+}
+
+template std::vector<Wall<2>> RunReader::walls<2>() const;
+template std::vector<Wall<3>> RunReader::walls<3>() const;
+template Box<2> RunReader::box<2>() const;
+template Box<3> RunReader::box<3>() const;
+template State<2> RunReader::read_state<2>(std::size_t) const;
+template State<3> RunReader::read_state<3>(std::size_t) const;
+template FrameContacts<2> RunReader::read_contacts<2>(std::size_t) const;
+template FrameContacts<3> RunReader::read_contacts<3>(std::size_t) const;
+
+} // namespace grains
