@@ -1,0 +1,381 @@
+#include "core/run_writer.hpp"
+
+#include "core/xdmf.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace grains {
+
+namespace {
+
+using hdf5::check;
+using hdf5::check_status;
+using hdf5::Handle;
+
+// The arrays of State and FrameContacts are written as they lie in memory: n × D doubles, …
+static_assert(sizeof(Vec<2>) == 2 * sizeof(double) && sizeof(Vec<3>) == 3 * sizeof(double));
+static_assert(sizeof(ImageCount<2>) == 2 * sizeof(std::int32_t) &&
+              sizeof(ImageCount<3>) == 3 * sizeof(std::int32_t));
+static_assert(sizeof(std::array<std::int32_t, 3>) == 3 * sizeof(std::int32_t));
+static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
+
+// Rewrite the sidecar when the frames not yet listed reach 1/64 of those listed: its cost is
+// then at most 64 grid entries (≈ 64 kB) per frame, whatever the number of frames (rewriting
+// it at every frame costs O(frames²) over a run), and after a kill it lacks at most 1/64 of
+// the frames (write_xdmf_sidecar() restores them from the file).
+constexpr std::size_t sidecar_lag_divisor = 64;
+
+[[noreturn]] void misuse(const std::filesystem::path& file, const std::string& what) {
+    throw std::invalid_argument("run file '" + file.string() + "': " + what);
+}
+
+// A 1-D dataset of unlimited length, chunked, for one series.
+Handle create_series(hid_t group, const char* name, std::size_t chunk_rows,
+                     const std::filesystem::path& file) {
+    const std::array<hsize_t, 1> dims{0};
+    const std::array<hsize_t, 1> max_dims{H5S_UNLIMITED};
+    const std::array<hsize_t, 1> chunk{chunk_rows};
+    Handle space(
+        check(H5Screate_simple(1, dims.data(), max_dims.data()), file, "create a series dataspace"),
+        H5Sclose);
+    Handle creation = hdf5::property_list(H5P_DATASET_CREATE, file);
+    check_status(H5Pset_chunk(creation.get(), 1, chunk.data()), file, "set the series chunk");
+    check_status(H5Pset_obj_track_times(creation.get(), 0), file, "disable time tracking");
+    check_status(H5Pset_fill_time(creation.get(), H5D_FILL_TIME_NEVER), file,
+                 "disable fill values");
+    return Handle(check(H5Dcreate2(group, name, H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT,
+                                   creation.get(), H5P_DEFAULT),
+                        file, "create series /series/" + std::string(name)),
+                  H5Dclose);
+}
+
+void append_value(hid_t dataset, std::size_t row, double value, const std::filesystem::path& file) {
+    const std::array<hsize_t, 1> length{row + 1};
+    const std::array<hsize_t, 1> start{row};
+    const std::array<hsize_t, 1> count{1};
+    check_status(H5Dset_extent(dataset, length.data()), file, "extend a series");
+    Handle space(check(H5Dget_space(dataset), file, "get a series dataspace"), H5Sclose);
+    check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr,
+                                     count.data(), nullptr),
+                 file, "select a series row");
+    Handle memory(check(H5Screate_simple(1, count.data(), nullptr), file, "create a dataspace"),
+                  H5Sclose);
+    check_status(
+        H5Dwrite(dataset, H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, &value), file,
+        "write a series row");
+}
+
+template <int D>
+void check_frame(const std::filesystem::path& file, std::size_t grains, std::size_t walls,
+                 const State<D>& s, const FrameContacts<D>& c) {
+    if (s.position.size() != grains || s.velocity.size() != grains ||
+        s.angular_velocity.size() != grains || s.orientation.size() != grains ||
+        s.image.size() != grains) {
+        misuse(file, "state arrays must have one entry per grain (" + std::to_string(grains) + ")");
+    }
+    if (s.wall_point.size() != walls) {
+        misuse(file,
+               "state.wall_point must have one entry per wall (" + std::to_string(walls) + ")");
+    }
+    if (!std::isfinite(s.time)) {
+        misuse(file, "state.time must be finite");
+    }
+    const std::size_t m = c.size();
+    if (c.j.size() != m || c.shift.size() != m || c.normal.size() != m || c.force.size() != m) {
+        misuse(file, "contact arrays i, j, shift, normal, force must have the same length");
+    }
+    if ((!c.gap.empty() && c.gap.size() != m) || (!c.status.empty() && c.status.size() != m)) {
+        misuse(file, "contact arrays gap and status must be empty or have one entry a contact");
+    }
+    const std::size_t bodies = grains + walls;
+    for (std::size_t k = 0; k < m; ++k) {
+        if (c.i[k] >= grains || c.j[k] >= bodies) {
+            misuse(file, "contact " + std::to_string(k) + ": i must be a grain and j a body");
+        }
+    }
+    for (const std::uint8_t status : c.status) {
+        if (status > 2) {
+            misuse(file, "contact status must be 0 (open), 1 (sticking) or 2 (sliding)");
+        }
+    }
+}
+
+} // namespace
+
+template <int D>
+RunWriter<D>::RunWriter(const std::filesystem::path& file, const Scene<D>& scene,
+                        std::string_view method, std::vector<std::string> series_names,
+                        RunWriterOptions options)
+    : path_(file), options_(std::move(options)), grains_(scene.grain_count()),
+      walls_(scene.wall_count()), series_names_(std::move(series_names)) {
+    const hdf5::QuietErrors quiet;
+    if (options_.series_chunk_rows == 0) {
+        misuse(path_, "series_chunk_rows must be > 0");
+    }
+    for (std::size_t a = 0; a < series_names_.size(); ++a) {
+        const std::string& name = series_names_[a];
+        if (name.empty() || name == "time" || name.find('/') != std::string::npos ||
+            name.find('.') == 0) {
+            misuse(path_, "series name '" + name + "' is not allowed");
+        }
+        for (std::size_t b = 0; b < a; ++b) {
+            if (series_names_[b] == name) {
+                misuse(path_, "series name '" + name + "' given twice");
+            }
+        }
+    }
+    const GrainProperties& g = scene.grains;
+    if (g.density.size() != grains_ || g.mass.size() != grains_ || g.inertia.size() != grains_) {
+        misuse(path_, "scene grain arrays of different lengths");
+    }
+
+    // Format: the 1.8-compatible structures the commit order is written for, and a file that
+    // only grows (freed space is dropped, never reused).
+    Handle creation = hdf5::property_list(H5P_FILE_CREATE, path_);
+    check_status(H5Pset_file_space_strategy(creation.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1), path_,
+                 "set the file space strategy");
+    Handle access = hdf5::commit_driver_access(path_, options_.disk_events);
+    check_status(H5Pset_libver_bounds(access.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V110), path_,
+                 "set the format bounds");
+    file_ = Handle(check(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, creation.get(), access.get()),
+                         path_, "create the file"),
+                   H5Fclose);
+    const hid_t root = file_.get();
+
+    hdf5::write_integer_attribute(root, "layout", run_file_layout, path_);
+    hdf5::write_attribute(root, "method", method, path_);
+    hdf5::write_integer_attribute(root, "dimension", D, path_);
+    hdf5::write_attribute(root, "scene", scene.source_text, path_);
+    hdf5::write_attribute(root, "version", GRAINS_VERSION, path_);
+    hdf5::write_unsigned_attribute(root, "seed", scene.seed, path_);
+    hdf5::write_integer_attribute(root, "grains", static_cast<std::int64_t>(grains_), path_);
+    hdf5::write_integer_attribute(root, "walls", static_cast<std::int64_t>(walls_), path_);
+    hdf5::write_attribute(root, "status", "running", path_);
+
+    frame_dataset_creation_ = hdf5::property_list(H5P_DATASET_CREATE, path_);
+    const hid_t dcpl = frame_dataset_creation_.get();
+    check_status(H5Pset_layout(dcpl, H5D_CONTIGUOUS), path_, "set a contiguous layout");
+    check_status(H5Pset_obj_track_times(dcpl, 0), path_, "disable time tracking");
+    check_status(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), path_, "disable fill values");
+
+    {
+        Handle group = hdf5::create_group(root, "grains", path_);
+        const hid_t gid = group.get();
+        hdf5::write_dataset(gid, "diameter", H5T_NATIVE_DOUBLE, grains_, 0, g.diameter.data(), dcpl,
+                            path_);
+        hdf5::write_dataset(gid, "density", H5T_NATIVE_DOUBLE, grains_, 0, g.density.data(), dcpl,
+                            path_);
+        hdf5::write_dataset(gid, "mass", H5T_NATIVE_DOUBLE, grains_, 0, g.mass.data(), dcpl, path_);
+        hdf5::write_dataset(gid, "inertia", H5T_NATIVE_DOUBLE, grains_, 0, g.inertia.data(), dcpl,
+                            path_);
+    }
+    if (walls_ > 0) {
+        Handle group = hdf5::create_group(root, "walls", path_);
+        std::vector<Vec<D>> normal;
+        std::vector<Vec<D>> velocity;
+        std::vector<Vec<D>> point;
+        for (const Wall<D>& w : scene.walls) {
+            normal.push_back(w.normal);
+            velocity.push_back(w.velocity);
+            point.push_back(w.point);
+        }
+        hdf5::write_dataset(group.get(), "normal", H5T_NATIVE_DOUBLE, walls_, D, normal.data(),
+                            dcpl, path_);
+        hdf5::write_dataset(group.get(), "velocity", H5T_NATIVE_DOUBLE, walls_, D, velocity.data(),
+                            dcpl, path_);
+        hdf5::write_dataset(group.get(), "point", H5T_NATIVE_DOUBLE, walls_, D, point.data(), dcpl,
+                            path_);
+    }
+    if (scene.box.defined) {
+        Handle group = hdf5::create_group(root, "box", path_);
+        std::array<std::int32_t, D> periodic{};
+        for (int a = 0; a < D; ++a) {
+            periodic[a] = scene.box.periodic[a] ? 1 : 0;
+        }
+        hdf5::write_attribute(group.get(), "lower",
+                              std::span<const double>(scene.box.lower.data(), D), path_);
+        hdf5::write_attribute(group.get(), "upper",
+                              std::span<const double>(scene.box.upper.data(), D), path_);
+        hdf5::write_attribute(group.get(), "periodic", std::span<const std::int32_t>(periodic),
+                              path_);
+    }
+    {
+        Handle group = hdf5::create_group(root, "series", path_);
+        hdf5::write_attribute(group.get(), "names", std::span<const std::string>(series_names_),
+                              path_);
+        series_.push_back(create_series(group.get(), "time", options_.series_chunk_rows, path_));
+        for (const std::string& name : series_names_) {
+            series_.push_back(
+                create_series(group.get(), name.c_str(), options_.series_chunk_rows, path_));
+        }
+    }
+    frames_group_ = hdf5::create_group(root, "frames", path_);
+    commit();
+    if (options_.sidecar) {
+        // A sidecar left by an earlier run of the same name would describe frames the new
+        // file does not have.
+        std::error_code ignored;
+        std::filesystem::remove(xdmf_sidecar_path(path_), ignored);
+    }
+}
+
+template <int D>
+RunWriter<D>::~RunWriter() {
+    if (file_.valid() && !finished_) {
+        try {
+            finish("failed: the run stopped before the writer was finished");
+        } catch (...) {
+            // Nothing more can be done from a destructor: the file holds its last commit.
+        }
+    }
+}
+
+template <int D>
+void RunWriter<D>::require_open(const char* call) const {
+    if (finished_ || !file_.valid()) {
+        throw std::logic_error("run file '" + path_.string() + "': " + call + " after finish()");
+    }
+}
+
+template <int D>
+void RunWriter<D>::commit() {
+    check_status(H5Fflush(file_.get(), H5F_SCOPE_LOCAL), path_, "commit to the file");
+}
+
+template <int D>
+void RunWriter<D>::append_series(double time, std::span<const double> values) {
+    require_open("append_series");
+    const hdf5::QuietErrors quiet;
+    if (values.size() != series_names_.size()) {
+        misuse(path_, "append_series: " + std::to_string(values.size()) + " values for " +
+                          std::to_string(series_names_.size()) + " series");
+    }
+    append_value(series_[0].get(), series_rows_, time, path_);
+    for (std::size_t a = 0; a < values.size(); ++a) {
+        append_value(series_[a + 1].get(), series_rows_, values[a], path_);
+    }
+    commit();
+    ++series_rows_;
+}
+
+template <int D>
+void RunWriter<D>::write_frame(const State<D>& state, const FrameContacts<D>& contacts) {
+    require_open("write_frame");
+    const hdf5::QuietErrors quiet;
+    check_frame<D>(path_, grains_, walls_, state, contacts);
+    const std::size_t n = grains_;
+    const hid_t dcpl = frame_dataset_creation_.get();
+    const std::string name = frame_group_name(frame_times_.size());
+    {
+        Handle frame = hdf5::create_group(frames_group_.get(), name.c_str(), path_);
+        const hid_t f = frame.get();
+        hdf5::write_attribute(f, "time", state.time, path_);
+        hdf5::write_dataset(f, "position", H5T_NATIVE_DOUBLE, n, D, state.position.data(), dcpl,
+                            path_);
+        hdf5::write_dataset(f, "velocity", H5T_NATIVE_DOUBLE, n, D, state.velocity.data(), dcpl,
+                            path_);
+        if constexpr (D == 2) {
+            hdf5::write_dataset(f, "angular_velocity", H5T_NATIVE_DOUBLE, n, 1,
+                                state.angular_velocity.data(), dcpl, path_);
+            hdf5::write_dataset(f, "orientation", H5T_NATIVE_DOUBLE, n, 1, state.orientation.data(),
+                                dcpl, path_);
+        } else {
+            hdf5::write_dataset(f, "angular_velocity", H5T_NATIVE_DOUBLE, n, 3,
+                                state.angular_velocity.data(), dcpl, path_);
+            orientation_wxyz_.resize(4 * n);
+            for (std::size_t g = 0; g < n; ++g) {
+                const Eigen::Quaterniond& q = state.orientation[g];
+                orientation_wxyz_[4 * g + 0] = q.w();
+                orientation_wxyz_[4 * g + 1] = q.x();
+                orientation_wxyz_[4 * g + 2] = q.y();
+                orientation_wxyz_[4 * g + 3] = q.z();
+            }
+            hdf5::write_dataset(f, "orientation", H5T_NATIVE_DOUBLE, n, 4, orientation_wxyz_.data(),
+                                dcpl, path_);
+        }
+        hdf5::write_dataset(f, "image", H5T_NATIVE_INT32, n, D, state.image.data(), dcpl, path_);
+        if (walls_ > 0) {
+            hdf5::write_dataset(f, "wall_point", H5T_NATIVE_DOUBLE, walls_, D,
+                                state.wall_point.data(), dcpl, path_);
+        }
+
+        Handle group = hdf5::create_group(f, "contacts", path_);
+        const hid_t c = group.get();
+        const std::size_t m = contacts.size();
+        hdf5::write_dataset(c, "i", H5T_NATIVE_UINT32, m, 0, contacts.i.data(), dcpl, path_);
+        hdf5::write_dataset(c, "j", H5T_NATIVE_UINT32, m, 0, contacts.j.data(), dcpl, path_);
+        hdf5::write_dataset(c, "shift", H5T_NATIVE_INT32, m, D, contacts.shift.data(), dcpl, path_);
+        hdf5::write_dataset(c, "normal", H5T_NATIVE_DOUBLE, m, D, contacts.normal.data(), dcpl,
+                            path_);
+        hdf5::write_dataset(c, "force", H5T_NATIVE_DOUBLE, m, D, contacts.force.data(), dcpl,
+                            path_);
+        if (!contacts.gap.empty() || m == 0) {
+            hdf5::write_dataset(c, "gap", H5T_NATIVE_DOUBLE, m, 0, contacts.gap.data(), dcpl,
+                                path_);
+        }
+        if (!contacts.status.empty() || m == 0) {
+            hdf5::write_dataset(c, "status", H5T_NATIVE_UINT8, m, 0, contacts.status.data(), dcpl,
+                                path_);
+        }
+        check_status(group.close(), path_, "close group contacts");
+        check_status(frame.close(), path_, "close frame " + name);
+    }
+    commit();
+    frame_times_.push_back(state.time);
+    if (options_.sidecar) {
+        write_sidecar_if_due();
+    }
+}
+
+template <int D>
+void RunWriter<D>::finish(std::string_view status) {
+    require_open("finish");
+    const hdf5::QuietErrors quiet;
+    if (status != "completed" && status.substr(0, 8) != "failed: ") {
+        misuse(path_, "finish: status must be \"completed\" or \"failed: <message>\", not \"" +
+                          std::string(status) + "\"");
+    }
+    finished_ = true;
+    hdf5::write_attribute(file_.get(), "status", status, path_);
+    series_.clear();
+    frames_group_.reset();
+    frame_dataset_creation_.reset();
+    check_status(file_.close(), path_, "close the file");
+    if (options_.sidecar) {
+        write_sidecar();
+    }
+}
+
+template <int D>
+hdf5::CommitStatistics RunWriter<D>::commit_statistics() const {
+    require_open("commit_statistics");
+    return hdf5::commit_statistics(file_.get(), path_);
+}
+
+template <int D>
+void RunWriter<D>::write_sidecar_if_due() {
+    const std::size_t frames = frame_times_.size();
+    if (frames - sidecar_frames_ >=
+        std::max<std::size_t>(1, sidecar_frames_ / sidecar_lag_divisor)) {
+        write_sidecar();
+    }
+}
+
+template <int D>
+void RunWriter<D>::write_sidecar() {
+    if (!xdmf_sidecar_useful(grains_, frame_times_.size())) {
+        return;
+    }
+    const std::string text = xdmf_document(D, grains_, path_.filename().string(), frame_times_);
+    write_file_atomically(xdmf_sidecar_path(path_), text);
+    sidecar_frames_ = frame_times_.size();
+}
+
+template class RunWriter<2>;
+template class RunWriter<3>;
+
+} // namespace grains

@@ -1,0 +1,102 @@
+#pragma once
+// RunWriter<D>: writes one run to an HDF5 file, in the layout of docs/output.md:
+//
+//   /            attributes layout, method, dimension, scene, version, seed, grains, walls, status
+//   /grains/     diameter, density, mass, inertia                              (n)
+//   /walls/      normal, velocity, point (at t = 0)                            (walls × D)
+//   /box         attributes lower, upper (D), periodic (D, int32)
+//   /series/     time and one dataset per series name, appended row by row     (rows)
+//   /frames/NNNNNN/  position, velocity, angular_velocity, orientation, image, wall_point,
+//                    contacts/{i, j, shift, normal, force, gap, status}
+//
+// and rewrites the XDMF sidecar RUN.xdmf (core/xdmf.hpp) beside RUN.h5 for ParaView.
+//
+// Durability: every call that returns has been committed to the file (H5Fflush through the
+// commit driver, core/hdf5_commit_driver.hpp). A process killed at any instant leaves a file
+// that HDF5 opens, holding every frame and series row whose call returned, plus possibly the
+// one being written, complete or absent, never partial. The file is valid from the moment the
+// constructor returns (status "running", no frames).
+//
+// At an output instant, write the frame before the series row: then every row of
+// /series/time has its frame, and after a kill the series is at most one row shorter than
+// /frames.
+#include "core/frame_contacts.hpp"
+#include "core/hdf5_commit_driver.hpp"
+#include "core/hdf5_file.hpp"
+#include "core/run_layout.hpp"
+#include "core/scene.hpp"
+#include "core/state.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace grains {
+
+struct RunWriterOptions {
+    std::size_t series_chunk_rows = 1024; // rows per chunk of the /series datasets (8 KiB)
+    bool sidecar = true;                  // keep RUN.xdmf beside the file
+    hdf5::DiskEventObserver disk_events;  // sees every write reaching the file, in order
+};
+
+template <int D>
+class RunWriter {
+  public:
+    // Creates (truncates) `file`, writes the attributes and the static data of `scene` with
+    // status "running", and commits. Throws RunFileError if the file cannot be created.
+    RunWriter(const std::filesystem::path& file, const Scene<D>& scene, std::string_view method,
+              std::vector<std::string> series_names, RunWriterOptions options = {});
+    // If finish() was not called (an exception unwinds the run), marks the run failed.
+    ~RunWriter();
+    RunWriter(const RunWriter&) = delete;
+    RunWriter& operator=(const RunWriter&) = delete;
+    RunWriter(RunWriter&&) noexcept = default;
+    RunWriter& operator=(RunWriter&&) noexcept = delete;
+
+    // One row: the time, then one value per series name, in the order given at creation.
+    void append_series(double time, std::span<const double> values);
+
+    // The frame of `state` (at state.time) and its contacts, then commit, then the sidecar.
+    void write_frame(const State<D>& state, const FrameContacts<D>& contacts);
+
+    // "completed" or "failed: <message>"; commits, writes the complete sidecar and closes.
+    void finish(std::string_view status);
+
+    const std::filesystem::path& path() const { return path_; }
+    std::size_t frame_count() const { return frame_times_.size(); }
+    std::size_t series_length() const { return series_rows_; }
+    const std::vector<std::string>& series_names() const { return series_names_; }
+    hdf5::CommitStatistics commit_statistics() const;
+
+  private:
+    void require_open(const char* call) const;
+    void commit();
+    void write_sidecar_if_due();
+    void write_sidecar();
+
+    std::filesystem::path path_;
+    RunWriterOptions options_;
+    std::size_t grains_ = 0;
+    std::size_t walls_ = 0;
+    std::vector<std::string> series_names_;
+
+    hdf5::Handle file_;
+    hdf5::Handle frames_group_;
+    hdf5::Handle frame_dataset_creation_; // contiguous, no fill, no time stamps
+    std::vector<hdf5::Handle> series_;    // time, then the series in name order given
+    std::size_t series_rows_ = 0;
+
+    std::vector<double> frame_times_;
+    std::size_t sidecar_frames_ = 0;       // frames listed in the sidecar on disk
+    std::vector<double> orientation_wxyz_; // (n × 4) reused: Eigen stores x, y, z, w
+    bool finished_ = false;
+};
+
+extern template class RunWriter<2>;
+extern template class RunWriter<3>;
+
+} // namespace grains
