@@ -389,6 +389,7 @@ TEST_CASE("every prefix of the disk writes leaves a valid run file", "[core][out
             REQUIRE(s >= rows_done);
             REQUIRE(s <= rows_done + 1);
             REQUIRE(s <= f);
+            REQUIRE(f <= s + 1);
             if (p >= finished) {
                 REQUIRE(run.status() == "completed");
             } else if (rows_done < frames) {
@@ -492,6 +493,7 @@ KillOutcome kill_and_check(const std::filesystem::path& file, std::size_t n, std
     CHECK(outcome.rows_found >= outcome.rows_returned);
     CHECK(outcome.rows_found <= outcome.rows_returned + 1);
     CHECK(outcome.rows_found <= outcome.frames_found);
+    CHECK(outcome.frames_found <= outcome.rows_found + 1);
     for (std::size_t k = 0; k < outcome.frames_found; ++k) {
         REQUIRE(identical(run.read_state<D>(k), run_state<D>(n, walls, k)));
         REQUIRE(identical(run.read_contacts<D>(k), run_contacts<D>(n, walls, k, k % 3 != 0)));
