@@ -1,0 +1,534 @@
+// Neighbour search against an O(n²) brute force over all pairs and all images, on random
+// configurations drawn to hit the hard cases: few cells on a periodic axis (one or two, where the
+// same cell is met under several shifts), grains clamped outside a non-periodic box, no box,
+// flat and far-flung grain clouds, capped sparse grids, pairs placed at the threshold distance to
+// within an ulp, and lattices where pairs sit exactly on the threshold.
+#include "core/neighbour_search.hpp"
+
+#include <catch2/catch.hpp>
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+using namespace grains;
+
+namespace {
+
+template <int D>
+struct Configuration {
+    Box<D> box;
+    std::vector<Vec<D>> position;
+    std::vector<double> diameter;
+    double margin = 0.0;
+    std::string description;
+};
+
+// The contract of core/neighbour_search.hpp, written out: every i < j and every image
+// s ∈ {−1, 0, 1}^D (zero on non-periodic axes), the test evaluated in the documented order.
+// Loops in (i, j, s) order, so the list comes out sorted.
+template <int D>
+std::vector<CandidatePair> brute_force_pairs(const Configuration<D>& c) {
+    std::vector<CandidatePair> pairs;
+    const std::size_t n = c.position.size();
+    const int span[3] = {
+        c.box.defined && c.box.periodic[0] ? 1 : 0,
+        D > 1 && c.box.defined && c.box.periodic[1] ? 1 : 0,
+        D > 2 && c.box.defined && c.box.periodic[D > 2 ? 2 : 0] ? 1 : 0,
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t j = i + 1; j < n; ++j) {
+            const double reach = (0.5 * c.diameter[i] + 0.5 * c.diameter[j]) + c.margin;
+            for (int s0 = -span[0]; s0 <= span[0]; ++s0) {
+                for (int s1 = -span[1]; s1 <= span[1]; ++s1) {
+                    for (int s2 = -span[2]; s2 <= span[2]; ++s2) {
+                        const std::array<std::int8_t, 3> s{static_cast<std::int8_t>(s0),
+                                                           static_cast<std::int8_t>(s1),
+                                                           static_cast<std::int8_t>(s2)};
+                        double d2 = 0.0;
+                        for (int a = 0; a < D; ++a) {
+                            const double L = c.box.upper[a] - c.box.lower[a];
+                            const double l = (c.position[j][a] + static_cast<double>(s[a]) * L) -
+                                             c.position[i][a];
+                            d2 = d2 + l * l;
+                        }
+                        if (d2 < reach * reach) {
+                            pairs.push_back(CandidatePair{static_cast<std::uint32_t>(i),
+                                                          static_cast<std::uint32_t>(j), s});
+                        }
+                    }
+                }
+            }
+        }
+    }
+    return pairs;
+}
+
+std::string describe(const CandidatePair& p) {
+    std::ostringstream s;
+    s << "(" << p.i << ", " << p.j << ", [" << int(p.shift[0]) << " " << int(p.shift[1]) << " "
+      << int(p.shift[2]) << "])";
+    return s.str();
+}
+
+// Empty when the lists are equal, else the first difference.
+std::string first_difference(std::span<const CandidatePair> got,
+                             std::span<const CandidatePair> expected) {
+    const std::size_t n = std::min(got.size(), expected.size());
+    for (std::size_t k = 0; k < n; ++k) {
+        if (got[k] != expected[k]) {
+            return "entry " + std::to_string(k) + ": got " + describe(got[k]) + ", expected " +
+                   describe(expected[k]);
+        }
+    }
+    if (got.size() != expected.size()) {
+        return "got " + std::to_string(got.size()) + " pairs, expected " +
+               std::to_string(expected.size()) +
+               "; first extra: " + describe(got.size() > n ? got[n] : expected[n]);
+    }
+    return {};
+}
+
+double uniform(std::mt19937_64& rng, double a, double b) {
+    return std::uniform_real_distribution<double>(a, b)(rng);
+}
+
+bool chance(std::mt19937_64& rng, double p) {
+    return uniform(rng, 0.0, 1.0) < p;
+}
+
+template <int D>
+Vec<D> random_unit(std::mt19937_64& rng) {
+    std::normal_distribution<double> normal;
+    Vec<D> u;
+    do {
+        for (int a = 0; a < D; ++a) {
+            u[a] = normal(rng);
+        }
+    } while (u.norm() < 1e-3);
+    return u / u.norm();
+}
+
+template <int D>
+Configuration<D> random_configuration(std::mt19937_64& rng, std::size_t max_grains) {
+    Configuration<D> c;
+    std::ostringstream what;
+    const std::size_t n = chance(rng, 0.05)
+                              ? std::uniform_int_distribution<std::size_t>(0, 2)(rng)
+                              : std::uniform_int_distribution<std::size_t>(3, max_grains)(rng);
+    const double d_min = std::pow(10.0, uniform(rng, -2.0, 2.0));
+    const double ratio = chance(rng, 0.3) ? (chance(rng, 0.5) ? 1.0 : 3.0) : uniform(rng, 1.0, 3.0);
+    const bool lattice = chance(rng, 0.1);
+    c.diameter.resize(n);
+    double volume = 0.0;
+    for (double& d : c.diameter) {
+        d = lattice ? d_min : uniform(rng, d_min, ratio * d_min);
+        volume += grain_volume<D>(d);
+    }
+    if (!lattice && n > 0 && chance(rng, 0.05)) {
+        c.diameter[n / 2] = 0.0;
+    }
+    double d_max = 0.0;
+    for (double d : c.diameter) {
+        d_max = std::max(d_max, d);
+    }
+    c.margin = chance(rng, 0.35)  ? 0.0
+               : chance(rng, 0.8) ? uniform(rng, 0.0, 0.5) * d_min
+                                  : uniform(rng, 0.0, 2.0) * d_max;
+    if (lattice && chance(rng, 0.5)) {
+        c.margin = 0.0;
+    }
+    const double cutoff = d_max + c.margin;
+
+    const bool dense = chance(rng, 0.6);
+    const double fraction =
+        dense ? uniform(rng, 0.3, 0.8) : std::pow(10.0, uniform(rng, -3.0, -1.5));
+    const double side = std::pow(std::max(volume, grain_volume<D>(d_min)) / fraction, 1.0 / D);
+    c.box.defined = chance(rng, 0.8);
+    const double corner =
+        (chance(rng, 0.5) ? -1.0 : 1.0) * std::pow(10.0, uniform(rng, -1.0, 3.0)) * side;
+    for (int a = 0; a < D; ++a) {
+        double L = side * std::pow(2.0, uniform(rng, -1.0, 1.0));
+        c.box.periodic[a] = c.box.defined && chance(rng, 0.5);
+        if (c.box.periodic[a]) {
+            if (chance(rng, 0.25)) {
+                L = cutoff * uniform(rng, 2.0001, 2.999); // two cells
+            } else if (chance(rng, 0.1)) {
+                L = 2.0 * cutoff * (1.0 + 1e-7); // one cell, under three shifts
+            }
+            if (!(L > 2.0 * cutoff)) {
+                L = (cutoff > 0.0 ? cutoff : d_min) * uniform(rng, 2.01, 4.0);
+            }
+        }
+        if (lattice) {
+            // A whole number of sites, so that periodic images sit on sites too.
+            L = std::max(std::ceil(L / d_min), std::floor(2.0 * cutoff / d_min) + 1.0) * d_min;
+        }
+        c.box.lower[a] = lattice ? std::round(corner / d_min) * d_min : corner;
+        c.box.upper[a] = c.box.lower[a] + L;
+    }
+    const bool outside = c.box.defined && chance(rng, 0.3);
+    const bool outliers = !c.box.defined && chance(rng, 0.15);
+    const int flat_axis =
+        chance(rng, 0.05) ? std::uniform_int_distribution<int>(0, D - 1)(rng) : -1;
+
+    c.position.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        for (int a = 0; a < D; ++a) {
+            const double lo = c.box.lower[a];
+            const double L = c.box.upper[a] - lo;
+            double x = 0.0;
+            if (lattice) {
+                const auto sites = static_cast<int>(std::llround(L / d_min));
+                x = lo + std::uniform_int_distribution<int>(0, sites - 1)(rng) * d_min;
+            } else {
+                x = uniform(rng, lo, lo + L);
+            }
+            if (!c.box.periodic[a] && (outside && chance(rng, 0.1))) {
+                x = uniform(rng, lo - 2.0 * L, lo + 3.0 * L); // clamped into the edge cells
+            }
+            if (outliers && i % 97 == 5) {
+                x = uniform(rng, lo - 50.0 * L, lo + 50.0 * L); // stretches the grid
+            }
+            if (a == flat_axis && !c.box.periodic[a]) {
+                x = lo;
+            }
+            c.position[i][a] = x;
+        }
+    }
+    // Pairs at the threshold, to an ulp: j placed at (d_max + margin)(1 + δ) from an earlier
+    // grain, both at d_max, the largest reach, which lies closest to the cell size.
+    const bool threshold = !lattice && n > 1 && chance(rng, 0.3);
+    if (threshold) {
+        for (std::size_t i = 1; i < n; i += 3) {
+            const std::size_t p = std::uniform_int_distribution<std::size_t>(0, i - 1)(rng);
+            c.diameter[i] = d_max;
+            c.diameter[p] = d_max;
+            const double delta = uniform(rng, -4.0, 4.0) * 1e-16;
+            c.position[i] = c.position[p] + (cutoff * (1.0 + delta)) * random_unit<D>(rng);
+        }
+    }
+    ImageCount<D> image = ImageCount<D>::Zero();
+    for (Vec<D>& x : c.position) {
+        c.box.wrap(x, image);
+    }
+    what << "D=" << D << " n=" << n << " d_min=" << d_min << " ratio=" << ratio
+         << " margin=" << c.margin << " fraction=" << fraction << " box=" << c.box.defined
+         << " periodic=";
+    for (int a = 0; a < D; ++a) {
+        what << c.box.periodic[a];
+    }
+    what << " L/cutoff=";
+    for (int a = 0; a < D; ++a) {
+        what << (c.box.upper[a] - c.box.lower[a]) / cutoff << " ";
+    }
+    what << (lattice ? "lattice " : "") << (outside ? "outside " : "")
+         << (outliers ? "outliers " : "") << (threshold ? "threshold " : "")
+         << (flat_axis >= 0 ? "flat" : "");
+    c.description = what.str();
+    return c;
+}
+
+template <int D>
+void check_against_brute_force(int configurations, std::uint64_t seed, std::size_t max_grains) {
+    std::mt19937_64 rng(seed);
+    NeighbourSearch<D> search; // one object for all: stale buffers would show
+    std::size_t total_pairs = 0;
+    int two_cell_axes = 0;
+    int one_cell_axes = 0;
+    for (int k = 0; k < configurations; ++k) {
+        const Configuration<D> c = random_configuration<D>(rng, max_grains);
+        search.rebuild(c.box, c.position, c.diameter, c.margin);
+        const std::vector<CandidatePair> expected = brute_force_pairs(c);
+        INFO("configuration " << k << ": " << c.description);
+        const std::string difference = first_difference(search.pairs(), expected);
+        CHECK(difference == "");
+        CHECK(search.statistics().pairs == expected.size());
+        if (c.position.size() >= 2) {
+            CHECK(search.statistics().cells <=
+                  NeighbourSearch<D>::max_cells_per_grain * c.position.size());
+        }
+        for (int a = 0; a < D; ++a) {
+            if (c.box.periodic[a] && search.statistics().cells_per_axis[a] == 2) {
+                ++two_cell_axes;
+            }
+            if (c.box.periodic[a] && search.statistics().cells_per_axis[a] == 1) {
+                ++one_cell_axes;
+            }
+        }
+        total_pairs += expected.size();
+    }
+    // The draw must reach the cases it is meant for.
+    CHECK(total_pairs > 1000);
+    CHECK(two_cell_axes > 20);
+    CHECK(one_cell_axes > 20);
+}
+
+template <int D>
+Configuration<D> dense_periodic(std::size_t n, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    Configuration<D> c;
+    c.box.defined = true;
+    const double side = std::pow(static_cast<double>(n) * grain_volume<D>(1.0) / 0.5, 1.0 / D);
+    for (int a = 0; a < D; ++a) {
+        c.box.lower[a] = -side / 2;
+        c.box.upper[a] = side / 2;
+        c.box.periodic[a] = a != 1; // walls across axis 1
+    }
+    c.margin = 0.1;
+    for (std::size_t i = 0; i < n; ++i) {
+        Vec<D> x;
+        for (int a = 0; a < D; ++a) {
+            x[a] = uniform(rng, -side / 2, side / 2);
+        }
+        c.position.push_back(x);
+        c.diameter.push_back(uniform(rng, 0.5, 1.5));
+    }
+    ImageCount<D> image = ImageCount<D>::Zero();
+    for (Vec<D>& x : c.position) {
+        c.box.wrap(x, image);
+    }
+    return c;
+}
+
+template <class F>
+std::string invalid_argument_message(F f) {
+    try {
+        f();
+    } catch (const std::invalid_argument& e) {
+        return e.what();
+    } catch (...) {
+        return "another exception";
+    }
+    return "no exception";
+}
+
+// Restores the OpenMP thread count on scope exit.
+struct ThreadCount {
+    int saved = omp_get_max_threads();
+    explicit ThreadCount(int n) { omp_set_num_threads(n); }
+    ~ThreadCount() { omp_set_num_threads(saved); }
+    void set(int n) { omp_set_num_threads(n); }
+};
+
+} // namespace
+
+TEST_CASE("neighbour search matches brute force, 2D", "[core][neighbours]") {
+    check_against_brute_force<2>(/*configurations=*/1000, /*seed=*/20240601, /*max_grains=*/450);
+}
+
+TEST_CASE("neighbour search matches brute force, 3D", "[core][neighbours]") {
+    check_against_brute_force<3>(/*configurations=*/1000, /*seed=*/20240602, /*max_grains=*/350);
+}
+
+TEST_CASE("neighbour search cell grid", "[core][neighbours]") {
+    Configuration<2> c;
+    c.box.defined = true;
+    c.box.lower = Vec<2>(0.0, 0.0);
+    c.box.upper = Vec<2>(2.5, 10.0);
+    c.box.periodic = {true, false};
+    c.diameter = std::vector<double>(40, 1.0);
+    for (int i = 0; i < 40; ++i) {
+        c.position.push_back(Vec<2>(0.0625 * i, 0.25 * i));
+    }
+    NeighbourSearch<2> search;
+    search.rebuild(c.box, c.position, c.diameter, /*margin=*/0.0);
+    // Periodic: h = L / floor(L / c) = 2.5 / 2; non-periodic: the grains' extent 0 … 9.75.
+    CHECK(search.statistics().cells_per_axis[0] == 2);
+    CHECK(search.statistics().cell_size[0] == 1.25);
+    CHECK(search.statistics().cells_per_axis[1] == 9);
+    CHECK(search.statistics().cell_size[1] == 9.75 / 9);
+    CHECK(!search.statistics().cells_enlarged);
+    CHECK(search.statistics().rebuilds == 1);
+
+    // Just above 2 c: one cell, met under the shifts −1, 0 and +1.
+    c.box.upper[0] = 2.0 * (1.0 + 1e-9);
+    for (Vec<2>& x : c.position) {
+        x[0] = std::fmod(x[0], 2.0);
+    }
+    search.rebuild(c.box, c.position, c.diameter, /*margin=*/0.0);
+    CHECK(search.statistics().cells_per_axis[0] == 1);
+    CHECK(first_difference(search.pairs(), brute_force_pairs(c)) == "");
+
+    // A huge sparse box: cells enlarged to respect the cap.
+    c.box.upper = Vec<2>(1e6, 1e6);
+    search.rebuild(c.box, c.position, c.diameter, /*margin=*/0.0);
+    CHECK(search.statistics().cells_enlarged);
+    CHECK(search.statistics().cells <= NeighbourSearch<2>::max_cells_per_grain * 40);
+    CHECK(first_difference(search.pairs(), brute_force_pairs(c)) == "");
+}
+
+TEST_CASE("neighbour search wall candidates match brute force", "[core][neighbours]") {
+    std::mt19937_64 rng(77);
+    NeighbourSearch<3> search;
+    for (int k = 0; k < 200; ++k) {
+        const std::size_t n = std::uniform_int_distribution<std::size_t>(0, 300)(rng);
+        const std::size_t walls = std::uniform_int_distribution<std::size_t>(0, 6)(rng);
+        std::vector<Vec<3>> position(n);
+        std::vector<double> diameter(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            position[i] = Vec<3>(uniform(rng, -5, 5), uniform(rng, -5, 5), uniform(rng, -5, 5));
+            diameter[i] = uniform(rng, 0.5, 1.5);
+        }
+        std::vector<Wall<3>> wall(walls);
+        std::vector<Vec<3>> point(walls);
+        for (std::size_t w = 0; w < walls; ++w) {
+            wall[w].normal = random_unit<3>(rng);
+            wall[w].point = Vec<3>::Zero();
+            point[w] = -uniform(rng, 3.0, 6.0) * wall[w].normal;
+        }
+        const double margin = chance(rng, 0.3) ? 0.0 : uniform(rng, 0.0, 0.5);
+        search.find_wall_candidates(wall, point, position, diameter, margin);
+        std::vector<WallCandidate> expected;
+        for (std::size_t i = 0; i < n; ++i) {
+            for (std::size_t w = 0; w < walls; ++w) {
+                double gap = 0.0;
+                for (int a = 0; a < 3; ++a) {
+                    gap = gap + (position[i][a] - point[w][a]) * wall[w].normal[a];
+                }
+                if (gap < 0.5 * diameter[i] + margin) {
+                    expected.push_back(WallCandidate{static_cast<std::uint32_t>(i),
+                                                     static_cast<std::uint32_t>(w)});
+                }
+            }
+        }
+        INFO("configuration " << k);
+        REQUIRE(search.wall_candidates().size() == expected.size());
+        CHECK(std::equal(expected.begin(), expected.end(), search.wall_candidates().begin()));
+    }
+}
+
+TEST_CASE("neighbour search is the same with 1 and 2 threads", "[core][neighbours]") {
+    ThreadCount threads(1);
+    for (const auto seed : {1u, 2u}) {
+        const Configuration<3> c = dense_periodic<3>(20000, seed);
+        std::vector<Wall<3>> walls(2);
+        walls[0].normal = Vec<3>::UnitY();
+        walls[1].normal = -Vec<3>::UnitY();
+        const std::vector<Vec<3>> points{c.box.lower, c.box.upper};
+
+        threads.set(1);
+        REQUIRE(omp_get_max_threads() == 1);
+        NeighbourSearch<3> search;
+        search.rebuild(c.box, c.position, c.diameter, c.margin);
+        search.find_wall_candidates(walls, points, c.position, c.diameter, c.margin);
+        const std::vector<CandidatePair> serial(search.pairs().begin(), search.pairs().end());
+        const std::vector<WallCandidate> serial_walls(search.wall_candidates().begin(),
+                                                      search.wall_candidates().end());
+        const std::size_t examined = search.statistics().candidates_examined;
+
+        threads.set(2);
+        REQUIRE(omp_get_max_threads() == 2);
+        search.rebuild(c.box, c.position, c.diameter, c.margin);
+        search.find_wall_candidates(walls, points, c.position, c.diameter, c.margin);
+        CHECK(serial.size() > 50000);
+        CHECK(serial_walls.size() > 100);
+        CHECK(first_difference(search.pairs(), serial) == "");
+        CHECK(std::equal(serial_walls.begin(), serial_walls.end(), search.wall_candidates().begin(),
+                         search.wall_candidates().end()));
+        CHECK(search.statistics().candidates_examined == examined);
+
+        // A fresh object with two threads from the start gives the same list too.
+        NeighbourSearch<3> other;
+        other.rebuild(c.box, c.position, c.diameter, c.margin);
+        CHECK(first_difference(other.pairs(), serial) == "");
+    }
+}
+
+TEST_CASE("neighbour search reuses its buffers", "[core][neighbours]") {
+    const Configuration<2> c = dense_periodic<2>(5000, 3);
+    std::vector<Wall<2>> walls(1);
+    const std::vector<Vec<2>> points{c.box.lower};
+    NeighbourSearch<2> search;
+    search.rebuild(c.box, c.position, c.diameter, c.margin);
+    search.find_wall_candidates(walls, points, c.position, c.diameter, c.margin);
+    const std::size_t reserved = search.reserved_bytes();
+    const CandidatePair* data = search.pairs().data();
+    const std::size_t pairs = search.pairs().size();
+    CHECK(reserved > 0);
+    for (int k = 0; k < 3; ++k) {
+        search.rebuild(c.box, c.position, c.diameter, c.margin);
+        search.find_wall_candidates(walls, points, c.position, c.diameter, c.margin);
+        CHECK(search.reserved_bytes() == reserved);
+        CHECK(search.pairs().data() == data);
+        CHECK(search.pairs().size() == pairs);
+    }
+    CHECK(search.statistics().rebuilds == 4);
+    // Fewer grains: nothing shrinks, nothing grows.
+    const std::size_t fewer = 3000;
+    search.rebuild(c.box, std::span(c.position).first(fewer), std::span(c.diameter).first(fewer),
+                   c.margin);
+    CHECK(search.reserved_bytes() == reserved);
+}
+
+TEST_CASE("neighbour search preconditions", "[core][neighbours]") {
+    using Catch::Matchers::Contains;
+    NeighbourSearch<2> search;
+    Box<2> box;
+    box.defined = true;
+    box.lower = Vec<2>(0.0, 0.0);
+    box.upper = Vec<2>(10.0, 10.0);
+    box.periodic = {true, true};
+    std::vector<Vec<2>> x{Vec<2>(1.0, 1.0), Vec<2>(2.0, 2.0)};
+    std::vector<double> d{1.0, 2.0};
+    const auto rebuild = [&](double margin) {
+        return invalid_argument_message([&] { search.rebuild(box, x, d, margin); });
+    };
+    CHECK(rebuild(0.1) == "no exception");
+
+    d.push_back(1.0);
+    CHECK_THAT(rebuild(0.1), Contains("2 positions but 3 diameters"));
+    d.pop_back();
+
+    CHECK_THAT(rebuild(-0.5), Contains("margin = -0.5"));
+    CHECK_THAT(rebuild(std::nan("")), Contains("margin = nan"));
+
+    x[1][1] = 10.0; // on the upper face: outside [lower, upper)
+    CHECK_THAT(rebuild(0.1), Contains("grain 1, periodic axis 1") && Contains("position = 10 ") &&
+                                 Contains("[0, 10)"));
+    x[1][1] = -0.25;
+    CHECK_THAT(rebuild(0.1),
+               Contains("grain 1, periodic axis 1") && Contains("position = -0.25 outside"));
+    x[1][1] = 2.0;
+    x[0][0] = std::nan("");
+    CHECK_THAT(rebuild(0.1), Contains("grain 0, axis 0") && Contains("nan"));
+    x[0][0] = 1.0;
+
+    d[1] = -1.0;
+    CHECK_THAT(rebuild(0.1), Contains("grain 1: diameter = -1"));
+    d[1] = std::numeric_limits<double>::infinity();
+    CHECK_THAT(rebuild(0.1), Contains("grain 1: diameter = inf"));
+    d[1] = 2.0;
+
+    // L = 2 (d_max + margin) exactly: refused, the inequality is strict.
+    box.upper[1] = 5.0;
+    CHECK_THAT(rebuild(0.5),
+               Contains("periodic axis 1: length L = 5") && Contains("2 (2 + 0.5) = 5"));
+    CHECK(rebuild(0.49) == "no exception");
+    box.periodic[1] = false; // a non-periodic axis has no such bound
+    CHECK(rebuild(2.9) == "no exception");
+    box.upper[1] = 10.0;
+
+    box.defined = false;
+    CHECK_THAT(rebuild(0.1), Contains("box not defined but an axis is marked periodic"));
+    box.periodic = {false, false};
+    CHECK(rebuild(0.1) == "no exception");
+
+    std::vector<Wall<2>> walls(2);
+    std::vector<Vec<2>> points(1);
+    CHECK_THAT(
+        invalid_argument_message([&] { search.find_wall_candidates(walls, points, x, d, 0.0); }),
+        Contains("2 walls but 1 wall points"));
+    points.resize(2);
+    CHECK_THAT(
+        invalid_argument_message([&] { search.find_wall_candidates(walls, points, x, d, -1.0); }),
+        Contains("margin = -1"));
+    d.pop_back();
+    CHECK_THAT(
+        invalid_argument_message([&] { search.find_wall_candidates(walls, points, x, d, 0.0); }),
+        Contains("2 positions but 1 diameters"));
+}
