@@ -19,6 +19,12 @@ namespace {
 // ~1e9 cutoffs across; the cost, a millionth more volume scanned, is nil.
 constexpr double cell_slack = 1e-6;
 
+// Below this many grains the threads cost more than they save: each rebuild crosses a dozen
+// barriers, microseconds each on an idle machine, and a timeslice each when another process
+// holds a core (a 500-grain rebuild measured 40 times slower with two threads on a loaded
+// machine); 4096 grains take ~0.5 ms serially.
+constexpr std::size_t parallel_grains = 4096;
+
 // Indices are std::uint32_t: the largest grain count a list can address.
 constexpr std::size_t max_grains = std::numeric_limits<std::uint32_t>::max();
 
@@ -138,7 +144,7 @@ NeighbourSearch<D>::check_inputs(const Box<D>& box, std::span<const Vec<D>> posi
     partial.assign(static_cast<std::size_t>(max_threads), InputSummary{});
     bool bad = false;
     std::size_t active_threads = 0;
-#pragma omp parallel reduction(|| : bad)
+#pragma omp parallel reduction(|| : bad) if (n >= parallel_grains)
     {
         InputSummary local;
         const int t = omp_get_thread_num();
@@ -284,7 +290,7 @@ void NeighbourSearch<D>::sort_into_cells(std::span<const Vec<D>> position,
     thread_cursor_.resize(static_cast<std::size_t>(max_threads) * g.total);
     thread_offset_.assign(static_cast<std::size_t>(max_threads) + 1, 0);
     std::uint32_t fullest = 0;
-#pragma omp parallel reduction(max : fullest)
+#pragma omp parallel reduction(max : fullest) if (n >= parallel_grains)
     {
         const int t = omp_get_thread_num();
         const int nt = omp_get_num_threads();
@@ -363,7 +369,7 @@ void NeighbourSearch<D>::find_pairs(double margin) {
     pair_count_.resize(n);
     pair_offset_.resize(n);
 
-#pragma omp parallel
+#pragma omp parallel if (n >= parallel_grains)
     {
         const int t = omp_get_thread_num();
         const int nt = omp_get_num_threads();
@@ -573,7 +579,7 @@ void NeighbourSearch<D>::find_wall_candidates(std::span<const Wall<D>> walls,
     }
     thread_offset_.assign(max_threads + 1, 0);
 
-#pragma omp parallel
+#pragma omp parallel if (n * walls.size() >= parallel_grains)
     {
         const int t = omp_get_thread_num();
         const int nt = omp_get_num_threads();

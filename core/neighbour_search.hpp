@@ -12,24 +12,29 @@
 // merges a new list with the previous one. Grain–wall candidates are listed likewise, sorted by
 // (grain, wall).
 //
-// Algorithm (O(n) per rebuild, docs/neighbour-search.md):
-//   1. cutoff c = d_max + margin, cells of size h_a ≥ c on every axis, so that two grains closer
-//      than c lie in the same or adjacent cells. On a periodic axis h_a = L_a / floor(L_a / c)
-//      divides the period, so that cell m_a − 1 is followed by cell 0 under a shift of one
-//      period. On other axes the grid spans the grains' extent, clipped to the box when it is
-//      defined; grains outside the grid are clamped into the edge cells, which keeps every pair
-//      in adjacent cells (the clamp is monotone). The number of cells is capped at a few per
-//      grain: in a huge, sparse box cells are enlarged rather than allocated by the billion.
+// Algorithm (O(n) per rebuild; docs/neighbour-search.md has the measurements behind it):
+//   1. Grid. Cutoff c = d_max + margin; cells of size h_a ≥ c (1 + 10⁻⁶) on every axis, so that
+//      two grains closer than c lie in the same or adjacent cells, whatever the rounding. On a
+//      periodic axis h_a = L_a / floor(L_a / h) divides the period: cell m_a − 1 is followed by
+//      cell 0 under a shift of one period. On other axes the grid spans the grains' extent,
+//      clipped to the box when it is defined; grains outside are clamped into the edge cells,
+//      which keeps every pair in adjacent cells (the clamp is monotone). At most
+//      max_cells_per_grain cells per grain: in a huge sparse box the cells are enlarged.
 //   2. Counting sort of the grains by cell into a compressed row of cells (cell_start, then the
-//      grains of each cell in ascending index), with their centres and radii gathered into cell
-//      order so that a cell's grains are contiguous in memory.
-//   3. For each grain i, in index order: scan the 3^D cells around its own, each with the shift
-//      that brings it next to i (with two cells on a periodic axis, offsets −1 and +1 reach the
-//      same cell under different shifts: both images are examined, the test keeps the right
-//      one), keep j > i that pass the test, and sort the grain's short list by (j, s). Grains
-//      are split into contiguous index ranges, one per OpenMP thread, each writing its own
-//      buffer; buffers are concatenated in thread order, so the list does not depend on the
-//      number of threads.
+//      grains of each cell by ascending index), their centres and radii gathered into cell order
+//      so that the grains of a row of cells along axis 0 are contiguous in memory.
+//   3. Scan in cell order. For each non-empty cell, the 3^D cells around it are gathered once as
+//      runs of slots, each with the shift that brings it next to the cell (with one or two
+//      cells on a periodic axis, offsets −1 and +1 reach the same cell under different shifts:
+//      every image is examined, the test keeps the right one). Each grain i of the cell tests
+//      every grain of these runs, keeps j > i that pass (branch-free compaction), and sorts its
+//      short list by (j, s). Cell order, not index order, so that neighbouring cells stay in
+//      cache whatever the numbering of the grains.
+//   4. Placement. An exclusive scan of the per-grain counts in index order gives each grain's
+//      place in the list; the lists are copied there.
+//   Steps 2–4 run on OpenMP threads over contiguous ranges of grains or cells, and write only
+//   integers whose values do not depend on the split: the list is the same for any number of
+//   threads.
 //
 // Preconditions (std::invalid_argument naming the axis, the grain and the numbers): positions
 // finite, and in [lower, upper) on periodic axes (State keeps them wrapped); diameters finite

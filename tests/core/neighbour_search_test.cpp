@@ -318,11 +318,11 @@ struct ThreadCount {
 } // namespace
 
 TEST_CASE("neighbour search matches brute force, 2D", "[core][neighbours]") {
-    check_against_brute_force<2>(/*configurations=*/1000, /*seed=*/20240601, /*max_grains=*/450);
+    check_against_brute_force<2>(/*configurations=*/2000, /*seed=*/20240601, /*max_grains=*/500);
 }
 
 TEST_CASE("neighbour search matches brute force, 3D", "[core][neighbours]") {
-    check_against_brute_force<3>(/*configurations=*/1000, /*seed=*/20240602, /*max_grains=*/350);
+    check_against_brute_force<3>(/*configurations=*/2000, /*seed=*/20240602, /*max_grains=*/400);
 }
 
 TEST_CASE("neighbour search cell grid", "[core][neighbours]") {
@@ -402,41 +402,66 @@ TEST_CASE("neighbour search wall candidates match brute force", "[core][neighbou
     }
 }
 
-TEST_CASE("neighbour search is the same with 1 and 2 threads", "[core][neighbours]") {
+// The list of one thread, then of two and three (uneven split), in the same object (buffers
+// sized for another count) and in a fresh one.
+template <int D>
+void check_thread_independence(std::size_t n) {
     ThreadCount threads(1);
     for (const auto seed : {1u, 2u}) {
-        const Configuration<3> c = dense_periodic<3>(20000, seed);
-        std::vector<Wall<3>> walls(2);
-        walls[0].normal = Vec<3>::UnitY();
-        walls[1].normal = -Vec<3>::UnitY();
-        const std::vector<Vec<3>> points{c.box.lower, c.box.upper};
+        const Configuration<D> c = dense_periodic<D>(n, seed);
+        std::vector<Wall<D>> walls(2);
+        walls[0].normal = Vec<D>::UnitY();
+        walls[1].normal = -Vec<D>::UnitY();
+        const std::vector<Vec<D>> points{c.box.lower, c.box.upper};
 
         threads.set(1);
         REQUIRE(omp_get_max_threads() == 1);
-        NeighbourSearch<3> search;
+        NeighbourSearch<D> search;
         search.rebuild(c.box, c.position, c.diameter, c.margin);
         search.find_wall_candidates(walls, points, c.position, c.diameter, c.margin);
         const std::vector<CandidatePair> serial(search.pairs().begin(), search.pairs().end());
         const std::vector<WallCandidate> serial_walls(search.wall_candidates().begin(),
                                                       search.wall_candidates().end());
-        const std::size_t examined = search.statistics().candidates_examined;
+        const NeighbourSearchStatistics statistics = search.statistics();
+        CHECK(serial.size() > n); // enough pairs for the split to matter
+        CHECK(serial_walls.size() > 50);
 
-        threads.set(2);
-        REQUIRE(omp_get_max_threads() == 2);
-        search.rebuild(c.box, c.position, c.diameter, c.margin);
-        search.find_wall_candidates(walls, points, c.position, c.diameter, c.margin);
-        CHECK(serial.size() > 50000);
-        CHECK(serial_walls.size() > 100);
-        CHECK(first_difference(search.pairs(), serial) == "");
-        CHECK(std::equal(serial_walls.begin(), serial_walls.end(), search.wall_candidates().begin(),
-                         search.wall_candidates().end()));
-        CHECK(search.statistics().candidates_examined == examined);
+        for (const int count : {2, 3}) {
+            threads.set(count);
+            REQUIRE(omp_get_max_threads() == count);
+            INFO("D = " << D << ", seed " << seed << ", " << count << " threads");
+            search.rebuild(c.box, c.position, c.diameter, c.margin);
+            search.find_wall_candidates(walls, points, c.position, c.diameter, c.margin);
+            CHECK(first_difference(search.pairs(), serial) == "");
+            CHECK(std::equal(serial_walls.begin(), serial_walls.end(),
+                             search.wall_candidates().begin(), search.wall_candidates().end()));
+            CHECK(search.statistics().candidates_examined == statistics.candidates_examined);
+            CHECK(search.statistics().max_grains_in_cell == statistics.max_grains_in_cell);
+            CHECK(search.statistics().cells == statistics.cells);
 
-        // A fresh object with two threads from the start gives the same list too.
-        NeighbourSearch<3> other;
-        other.rebuild(c.box, c.position, c.diameter, c.margin);
-        CHECK(first_difference(other.pairs(), serial) == "");
+            NeighbourSearch<D> fresh;
+            fresh.rebuild(c.box, c.position, c.diameter, c.margin);
+            CHECK(first_difference(fresh.pairs(), serial) == "");
+        }
     }
+}
+
+TEST_CASE("neighbour search is the same with 1, 2 and 3 threads", "[core][neighbours]") {
+    check_thread_independence<2>(/*n=*/30000);
+    check_thread_independence<3>(/*n=*/20000);
+}
+
+TEST_CASE("neighbour search matches brute force on two threads", "[core][neighbours]") {
+    // Above the size where the search goes parallel: the threaded paths against brute force.
+    ThreadCount threads(2);
+    NeighbourSearch<2> search2;
+    const Configuration<2> c2 = dense_periodic<2>(8000, 11);
+    search2.rebuild(c2.box, c2.position, c2.diameter, c2.margin);
+    CHECK(first_difference(search2.pairs(), brute_force_pairs(c2)) == "");
+    NeighbourSearch<3> search3;
+    const Configuration<3> c3 = dense_periodic<3>(6000, 12);
+    search3.rebuild(c3.box, c3.position, c3.diameter, c3.margin);
+    CHECK(first_difference(search3.pairs(), brute_force_pairs(c3)) == "");
 }
 
 TEST_CASE("neighbour search reuses its buffers", "[core][neighbours]") {
