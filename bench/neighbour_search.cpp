@@ -9,7 +9,9 @@
 // random order (as after long mixing without re-sorting), which changes the memory traffic of a
 // scan that visits grains in index order.
 //
-// Each line: the median of several rebuilds (after one warm-up rebuild that sizes the buffers).
+// Each line: the median (and the fastest) of several rebuilds, after one warm-up rebuild that
+// sizes the buffers; ns/grain from the median; pairs/g the pairs listed per grain (each pair
+// once), scanned/g the grains met in the 3^D cells around each grain.
 // Usage: grains_bench_neighbour_search [largest n, default 1000000]
 #include "core/neighbour_search.hpp"
 
@@ -132,12 +134,13 @@ void run(std::size_t n, bool shuffled) {
             const auto stop = std::chrono::steady_clock::now();
             seconds.push_back(std::chrono::duration<double>(stop - start).count());
         }
-        std::nth_element(seconds.begin(), seconds.begin() + repeats / 2, seconds.end());
+        std::sort(seconds.begin(), seconds.end());
         const double median = seconds[repeats / 2];
+        const double fastest = seconds.front();
         const NeighbourSearchStatistics& s = search.statistics();
-        std::printf("%d  %8zu  %5.3f  %-8s  %7d  %9.2f  %8.1f  %7.2f  %8.1f  %6.2f\n", D, grains,
-                    fraction, shuffled ? "shuffled" : "lattice", threads, 1e3 * median,
-                    1e9 * median / double(grains), double(s.pairs) / double(grains),
+        std::printf("%d  %8zu  %5.3f  %-8s  %7d  %9.2f  %6.2f  %8.1f  %7.2f  %9.1f  %11.2f\n", D,
+                    grains, fraction, shuffled ? "shuffled" : "lattice", threads, 1e3 * median,
+                    1e3 * fastest, 1e9 * median / double(grains), double(s.pairs) / double(grains),
                     double(s.candidates_examined) / double(grains),
                     double(grains) / double(s.cells));
         std::fflush(stdout);
@@ -148,7 +151,7 @@ void run(std::size_t n, bool shuffled) {
 
 int main(int argc, char** argv) {
     const std::size_t largest = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 1000000;
-    std::printf("D  grains    phi    order     threads  median_ms  ns/grain  pairs/g  "
+    std::printf("D    grains    phi  order     threads  median_ms  min_ms  ns/grain  pairs/g  "
                 "scanned/g  grains/cell\n");
     for (const bool shuffled : {false, true}) {
         for (std::size_t n = 10000; n <= largest; n *= 10) {

@@ -31,8 +31,16 @@ struct Configuration {
 // The contract of core/neighbour_search.hpp, written out: every i < j and every image
 // s ∈ {−1, 0, 1}^D (zero on non-periodic axes), the test evaluated in the documented order.
 // Loops in (i, j, s) order, so the list comes out sorted.
+// Decisions within 10⁻¹² (relative) of the threshold, kept and rejected: the cases where a
+// search that lost a neighbour cell to rounding would show.
+struct NearThreshold {
+    std::size_t kept = 0;
+    std::size_t rejected = 0;
+};
+
 template <int D>
-std::vector<CandidatePair> brute_force_pairs(const Configuration<D>& c) {
+std::vector<CandidatePair> brute_force_pairs(const Configuration<D>& c,
+                                             NearThreshold* near = nullptr) {
     std::vector<CandidatePair> pairs;
     const std::size_t n = c.position.size();
     const int span[3] = {
@@ -59,6 +67,9 @@ std::vector<CandidatePair> brute_force_pairs(const Configuration<D>& c) {
                         if (d2 < reach * reach) {
                             pairs.push_back(CandidatePair{static_cast<std::uint32_t>(i),
                                                           static_cast<std::uint32_t>(j), s});
+                        }
+                        if (near && std::abs(d2 - reach * reach) <= 1e-12 * reach * reach) {
+                            ++(d2 < reach * reach ? near->kept : near->rejected);
                         }
                     }
                 }
@@ -238,12 +249,17 @@ void check_against_brute_force(int configurations, std::uint64_t seed, std::size
     std::mt19937_64 rng(seed);
     NeighbourSearch<D> search; // one object for all: stale buffers would show
     std::size_t total_pairs = 0;
+    NearThreshold near;
     int two_cell_axes = 0;
     int one_cell_axes = 0;
+    int no_box = 0;
+    int periodic_axes[4] = {};
+    int outside = 0;
+    int enlarged = 0;
     for (int k = 0; k < configurations; ++k) {
         const Configuration<D> c = random_configuration<D>(rng, max_grains);
         search.rebuild(c.box, c.position, c.diameter, c.margin);
-        const std::vector<CandidatePair> expected = brute_force_pairs(c);
+        const std::vector<CandidatePair> expected = brute_force_pairs(c, &near);
         INFO("configuration " << k << ": " << c.description);
         const std::string difference = first_difference(search.pairs(), expected);
         CHECK(difference == "");
@@ -252,7 +268,9 @@ void check_against_brute_force(int configurations, std::uint64_t seed, std::size
             CHECK(search.statistics().cells <=
                   NeighbourSearch<D>::max_cells_per_grain * c.position.size());
         }
+        int periodic = 0;
         for (int a = 0; a < D; ++a) {
+            periodic += c.box.periodic[a] ? 1 : 0;
             if (c.box.periodic[a] && search.statistics().cells_per_axis[a] == 2) {
                 ++two_cell_axes;
             }
@@ -260,12 +278,25 @@ void check_against_brute_force(int configurations, std::uint64_t seed, std::size
                 ++one_cell_axes;
             }
         }
+        no_box += c.box.defined ? 0 : 1;
+        periodic_axes[periodic] += c.box.defined ? 1 : 0;
+        outside += c.description.find("outside") != std::string::npos ? 1 : 0;
+        enlarged += search.statistics().cells_enlarged ? 1 : 0;
         total_pairs += expected.size();
     }
     // The draw must reach the cases it is meant for.
-    CHECK(total_pairs > 1000);
+    CHECK(total_pairs > 10000);
+    CHECK(near.kept > 50);
+    CHECK(near.rejected > 50);
     CHECK(two_cell_axes > 20);
     CHECK(one_cell_axes > 20);
+    CHECK(no_box > 100);
+    for (int p = 0; p <= D; ++p) {
+        INFO(p << " periodic axes");
+        CHECK(periodic_axes[p] > 50);
+    }
+    CHECK(outside > 100);
+    CHECK(enlarged > 100);
 }
 
 template <int D>
@@ -317,11 +348,11 @@ struct ThreadCount {
 
 } // namespace
 
-TEST_CASE("neighbour search matches brute force, 2D", "[core][neighbours]") {
+TEST_CASE("neighbour search matches brute force in 2D", "[core][neighbours]") {
     check_against_brute_force<2>(/*configurations=*/2000, /*seed=*/20240601, /*max_grains=*/500);
 }
 
-TEST_CASE("neighbour search matches brute force, 3D", "[core][neighbours]") {
+TEST_CASE("neighbour search matches brute force in 3D", "[core][neighbours]") {
     check_against_brute_force<3>(/*configurations=*/2000, /*seed=*/20240602, /*max_grains=*/400);
 }
 
@@ -446,7 +477,7 @@ void check_thread_independence(std::size_t n) {
     }
 }
 
-TEST_CASE("neighbour search is the same with 1, 2 and 3 threads", "[core][neighbours]") {
+TEST_CASE("neighbour search list does not depend on the thread count", "[core][neighbours]") {
     check_thread_independence<2>(/*n=*/30000);
     check_thread_independence<3>(/*n=*/20000);
 }
