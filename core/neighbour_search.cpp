@@ -264,7 +264,6 @@ void NeighbourSearch<D>::set_up_grid(const Box<D>& box, const InputSummary& summ
         // h_a = extent / m ≥ h: the cells tile the period exactly on periodic axes.
         const double size = extent[a] > 0.0 ? extent[a] / m : h;
         g.inverse_size[a] = 1.0 / size;
-        g.size[a] = size;
         g.stride[a] = stride;
         stride *= g.cells[a];
         statistics_.cell_size[a] = size;

@@ -102,15 +102,15 @@ class NeighbourSearch {
 
     // Lists every pair (i < j, s) with |x_j + s ⊙ L − x_i| < (d_i + d_j)/2 + margin (the exact
     // test is in the header comment), sorted by (i, j, s). Throws std::invalid_argument when a
-    // precondition fails; the previous list is then left unspecified.
+    // precondition fails, before anything is changed: the previous list stays.
     void rebuild(const Box<D>& box, std::span<const Vec<D>> position,
                  std::span<const double> diameter, double margin);
     std::span<const CandidatePair> pairs() const { return pairs_; }
 
     // Lists every (grain, wall) with (x − p_w) · n_w < d / 2 + margin, sorted by (grain, wall);
     // p_w = wall_point[w] is the wall's current reference point, n_w = walls[w].normal. Walls are
-    // tested against the stored (wrapped) positions, without periodic images: a wall lies
-    // across the non-periodic axes it bounds. O(n × walls).
+    // tested against the stored (wrapped) positions, without periodic images: a wall bounds a
+    // non-periodic axis. O(n × walls).
     void find_wall_candidates(std::span<const Wall<D>> walls, std::span<const Vec<D>> wall_point,
                               std::span<const Vec<D>> position, std::span<const double> diameter,
                               double margin);
@@ -128,10 +128,10 @@ class NeighbourSearch {
         double radius;
         std::uint32_t index;
     };
+    static_assert(sizeof(SortedGrain) == 8 * (D + 2), "the scan reads 32 B (2D) or 40 B (3D)");
 
     struct Grid {
         std::array<double, D> origin{};       // lower corner of cell 0 (length)
-        std::array<double, D> size{};         // h_a
         std::array<double, D> inverse_size{}; // 1 / h_a
         std::array<double, D> period{};       // L_a on periodic axes, 0 elsewhere
         std::array<bool, D> periodic{};

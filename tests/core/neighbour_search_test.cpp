@@ -535,6 +535,8 @@ TEST_CASE("neighbour search preconditions", "[core][neighbours]") {
         return invalid_argument_message([&] { search.rebuild(box, x, d, margin); });
     };
     CHECK(rebuild(0.1) == "no exception");
+    const std::vector<CandidatePair> before(search.pairs().begin(), search.pairs().end());
+    REQUIRE(before.size() == 1); // |ℓ| = √2 < 1.5 + 0.1
 
     d.push_back(1.0);
     CHECK_THAT(rebuild(0.1), Contains("2 positions but 3 diameters"));
@@ -542,6 +544,9 @@ TEST_CASE("neighbour search preconditions", "[core][neighbours]") {
 
     CHECK_THAT(rebuild(-0.5), Contains("margin = -0.5"));
     CHECK_THAT(rebuild(std::nan("")), Contains("margin = nan"));
+    // A refused call changes nothing.
+    CHECK(first_difference(search.pairs(), before) == "");
+    CHECK(search.statistics().rebuilds == 1);
 
     x[1][1] = 10.0; // on the upper face: outside [lower, upper)
     CHECK_THAT(rebuild(0.1), Contains("grain 1, periodic axis 1") && Contains("position = 10 ") &&
