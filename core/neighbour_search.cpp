@@ -22,7 +22,7 @@ constexpr double cell_slack = 1e-6;
 // Below this many grains the threads cost more than they save: each rebuild crosses a dozen
 // barriers, microseconds each on an idle machine, and a timeslice each when another process
 // holds a core (a 500-grain rebuild measured 40 times slower with two threads on a loaded
-// machine); 4096 grains take ~0.5 ms serially.
+// machine); 4096 grains take 0.3 ms (2D) to 0.8 ms (3D) serially.
 constexpr std::size_t parallel_grains = 4096;
 
 // Indices are std::uint32_t: the largest grain count a list can address.
