@@ -16,7 +16,14 @@ class SceneError : public std::runtime_error {
 
 class RunFailure : public std::runtime_error {
   public:
-    using std::runtime_error::runtime_error;
+    // state_valid: the method put the state back to its last good value before throwing, so the
+    // driver may write it as a last frame.
+    explicit RunFailure(const std::string& what, bool state_valid = false)
+        : std::runtime_error(what), state_valid_(state_valid) {}
+    bool state_valid() const { return state_valid_; }
+
+  private:
+    bool state_valid_;
 };
 
 } // namespace grains

@@ -16,13 +16,13 @@ namespace grains {
 
 template <int D>
 struct FrameContacts {
-    std::vector<std::uint32_t> i;                  // (m) grain
-    std::vector<std::uint32_t> j;                  // (m) body
+    std::vector<std::uint32_t> i;                   // (m) grain
+    std::vector<std::uint32_t> j;                   // (m) body
     std::vector<std::array<std::int32_t, D>> shift; // (m × D) raw periodic shift
-    std::vector<Vec<D>> normal;                    // (m × D)
-    std::vector<Vec<D>> force;                     // (m × D)
-    std::vector<double> gap;                       // (m) optional: < 0 is an overlap
-    std::vector<std::uint8_t> status;              // (m) optional: 0 open, 1 sticking, 2 sliding
+    std::vector<Vec<D>> normal;                     // (m × D)
+    std::vector<Vec<D>> force;                      // (m × D)
+    std::vector<double> gap;                        // (m) optional: < 0 is an overlap
+    std::vector<std::uint8_t> status;               // (m) optional: 0 open, 1 sticking, 2 sliding
 
     std::size_t size() const { return i.size(); }
     void clear() {

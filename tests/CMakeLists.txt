@@ -9,6 +9,9 @@ target_compile_definitions(grains_tests PRIVATE
   GRAINS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   GRAINS_CLI="$<TARGET_FILE:grains>")
 add_dependencies(grains_tests grains)
+# Catch2's own main trips GCC 12's -Wmaybe-uninitialized inside std::function at -O1 (the asan
+# preset); the warning is in the framework, not in the project's code.
+set_source_files_properties(main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 
 include(Catch)
 catch_discover_tests(grains_tests

@@ -1,0 +1,67 @@
+#pragma once
+// Method<D>: what md, cd, ed (and the free-flight reference) implement, so that one driver
+// (core/run_loop.hpp) runs any of them on the same scene with the same outputs.
+//
+// A method is built from a `const Scene<D>&` that it keeps a reference to, reads only what its
+// model uses, and says what it ignores (ignored_inputs). The driver calls
+//     start(state)                 once, before the first frame (contact detection at t = 0…)
+//     advance(state, until)        repeatedly, to each output instant
+//     series_values(), contacts()  after each advance, for the series row and the frame
+// advance() may end at a time slightly before `until` when the method steps on a fixed grid
+// (it never steps past `until`): the frame records state.time, not the requested instant.
+//
+// Failure: a run that diverges throws RunFailure (core/errors.hpp). If the method could put
+// `state` back to its last good state before throwing, it says so (RunFailure::state_valid) and
+// the driver writes that state as a last frame.
+#include "core/frame_contacts.hpp"
+#include "core/scene.hpp"
+#include "core/state.hpp"
+
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace grains {
+
+template <int D>
+class Method {
+  public:
+    virtual ~Method() = default;
+
+    virtual std::string name() const = 0;
+    // Inputs of the scene the method's model does not use, one line each, for the user.
+    virtual std::vector<std::string> ignored_inputs() const { return {}; }
+    // Names of the method's own series (contacts, solver_iterations…), fixed for the run.
+    virtual std::vector<std::string> series_names() const { return {}; }
+
+    virtual void start(State<D>& state) { (void)state; }
+    virtual void advance(State<D>& state, double until) = 0;
+
+    // One value per series_names() entry, at the state of the last advance().
+    virtual void series_values(std::span<double> out) const { (void)out; }
+    // Contacts at the state of the last advance(), for the frame.
+    virtual void contacts(const State<D>& state, FrameContacts<D>& out) const {
+        (void)state;
+        out.clear();
+    }
+    // Steps (or events) taken so far, for summaries and progress.
+    virtual std::uint64_t steps() const { return 0; }
+
+    // Called by the method from time to time while advancing (cheap when unset).
+    void set_progress(std::function<void(double time)> progress) {
+        progress_ = std::move(progress);
+    }
+
+  protected:
+    void report_progress(double time) const {
+        if (progress_) {
+            progress_(time);
+        }
+    }
+
+  private:
+    std::function<void(double)> progress_;
+};
+
+} // namespace grains

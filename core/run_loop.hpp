@@ -1,0 +1,59 @@
+#pragma once
+// The driver every method runs under: output instants, series rows, frames, and failure.
+//
+//   t_k = k · output_interval for k = 0, 1, … while t_k ≤ duration, then duration itself if the
+//   interval does not divide it. At each instant: the method's state is recorded as a frame
+//   (positions, velocities, spins, contacts) and a row of the series — the common observables
+//   (core/observables.hpp) followed by the method's own.
+//
+// A RunFailure thrown by the method ends the run: the file keeps every frame written so far,
+// gains the method's last good state as a final frame if the method restored it, and its status
+// attribute says why the run failed.
+#include "core/method.hpp"
+#include "core/scene.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace grains {
+
+struct RunOptions {
+    std::filesystem::path output;              // HDF5 file; empty: nothing written
+    std::function<void(double time)> progress; // called by the method while advancing
+};
+
+struct RunSummary {
+    std::string method;
+    std::size_t grains = 0;
+    double simulated_time = 0.0; // time of the last frame
+    double wall_seconds = 0.0;
+    std::uint64_t steps = 0;
+    std::size_t frames = 0;
+    std::vector<std::string> series_names; // including "time"
+    std::vector<double> last_row;          // the last series row, same order
+    bool failed = false;
+    std::string failure; // the RunFailure message
+
+    // The value of a series in the last row; NaN if there is no such series.
+    double last(const std::string& series) const;
+};
+
+template <int D>
+struct RunResult {
+    RunSummary summary;
+    State<D> state; // at the end of the run (or the last good state after a failure)
+};
+
+// The output instants of a scene (see above).
+std::vector<double> output_times(double duration, double interval);
+
+template <int D>
+RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& options);
+
+extern template RunResult<2> run<2>(const Scene<2>&, Method<2>&, const RunOptions&);
+extern template RunResult<3> run<3>(const Scene<3>&, Method<3>&, const RunOptions&);
+
+} // namespace grains

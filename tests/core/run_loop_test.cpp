@@ -1,0 +1,130 @@
+// The driver: output instants, what a run writes, and what a failing run keeps.
+#include "core/errors.hpp"
+#include "core/run_loop.hpp"
+#include "core/run_reader.hpp"
+#include "core/scene_reader.hpp"
+#include "solvers/free/free_flight.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <unistd.h>
+
+using namespace grains;
+
+namespace {
+
+std::filesystem::path scratch(const std::string& name) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("grains_run_loop_test_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+// A method that advances like free flight and fails at a chosen time: the driver's failure path,
+// before any physics method can diverge on purpose.
+class FailingAt final : public Method<2> {
+  public:
+    FailingAt(const Scene<2>& scene, double when, bool restore)
+        : free_(scene), when_(when), restore_(restore) {}
+    std::string name() const override { return "failing"; }
+    std::vector<std::string> series_names() const override { return {"marker"}; }
+    void series_values(std::span<double> out) const override { out[0] = 42.0; }
+    void advance(State<2>& state, double until) override {
+        if (until > when_) {
+            const State<2> good = state;
+            free_.advance(state, until);
+            state.position[0].x() = std::numeric_limits<double>::quiet_NaN();
+            if (restore_) {
+                state = good;
+            }
+            throw RunFailure("grain 0 diverged at t = " + std::to_string(until), restore_);
+        }
+        free_.advance(state, until);
+    }
+
+  private:
+    FreeFlight<2> free_;
+    double when_;
+    bool restore_;
+};
+
+Scene<2> two_grains() {
+    const AnyScene any = read_scene_text(R"(dimension = 2
+duration = 1.0
+output_interval = 0.1
+gravity = [0, -1]
+[[grain]]
+position = [0, 0]
+velocity = [1, 0]
+diameter = 1
+density = 1
+[[grain]]
+position = [5, 0]
+diameter = 1
+density = 1
+)",
+                                         "two.toml");
+    return std::get<Scene<2>>(any);
+}
+
+} // namespace
+
+TEST_CASE("output instants are k·Δ, then the duration", "[core][run_loop]") {
+    CHECK(output_times(1.0, 0.25) == std::vector<double>{0.0, 0.25, 0.5, 0.75, 1.0});
+    const std::vector<double> t = output_times(1.0, 0.3);
+    CHECK(t == std::vector<double>{0.0, 0.3, 0.6, 0.3 * 3, 1.0});
+    // 0.1 does not divide 1 exactly in binary, yet 1.0 is the last instant and only once.
+    const std::vector<double> tenth = output_times(1.0, 0.1);
+    CHECK(tenth.size() == 11);
+    CHECK(tenth.back() == 1.0);
+    CHECK(tenth[3] == 3 * 0.1);
+    CHECK(output_times(2.0, 2.0) == std::vector<double>{0.0, 2.0});
+}
+
+TEST_CASE("a run writes one frame and one series row per output instant", "[core][run_loop]") {
+    const Scene<2> scene = two_grains();
+    FreeFlight<2> method(scene);
+    RunOptions options;
+    options.output = scratch("free.h5");
+    const RunResult<2> result = run<2>(scene, method, options);
+    CHECK_FALSE(result.summary.failed);
+    CHECK(result.summary.frames == 11);
+    CHECK(result.summary.simulated_time == 1.0);
+    RunReader reader(options.output);
+    CHECK(reader.status() == "completed");
+    CHECK(reader.method() == "free");
+    REQUIRE(reader.frame_count() == 11);
+    CHECK(reader.series_length() == 11);
+    const std::vector<double> time = reader.read_series("time");
+    CHECK(time == output_times(1.0, 0.1));
+    const std::vector<double> ke = reader.read_series("kinetic_energy");
+    const std::vector<double> pe = reader.read_series("gravitational_energy");
+    // Free flight conserves E_k + E_g exactly up to round-off.
+    for (std::size_t k = 0; k < ke.size(); ++k) {
+        CHECK(ke[k] + pe[k] == Approx(ke[0] + pe[0]).epsilon(1e-13));
+    }
+    const State<2> last = reader.read_state<2>(10);
+    CHECK(last.position == result.state.position);
+    CHECK(last.velocity == result.state.velocity);
+}
+
+TEST_CASE("a failing run keeps its frames, adds the restored state and says why",
+          "[core][run_loop]") {
+    const Scene<2> scene = two_grains();
+    for (bool restore : {false, true}) {
+        FailingAt method(scene, 0.45, restore);
+        RunOptions options;
+        options.output = scratch(restore ? "restored.h5" : "failed.h5");
+        const RunResult<2> result = run<2>(scene, method, options);
+        CHECK(result.summary.failed);
+        CHECK(result.summary.failure == "grain 0 diverged at t = 0.500000");
+        RunReader reader(options.output);
+        CHECK(reader.status() == "failed: grain 0 diverged at t = 0.500000");
+        // Frames at 0 … 0.4, then the state restored at 0.4 once more when it was valid.
+        CHECK(reader.frame_count() == (restore ? 6u : 5u));
+        CHECK(reader.read_series("marker").back() == 42.0);
+        const State<2> last = reader.read_state<2>(reader.frame_count() - 1);
+        CHECK(last.position[0].allFinite());
+    }
+}
