@@ -1,0 +1,35 @@
+#pragma once
+// Free flight: every grain follows its exact ballistic trajectory under gravity, with no
+// contacts at all (grains pass through each other and through walls).
+//
+//     x(t + Δt) = x(t) + v(t) Δt + g Δt²/2,     v(t + Δt) = v(t) + g Δt,
+//     θ(t + Δt) = θ(t) + ω Δt (2D),  q(t + Δt) = exp(ω Δt/2) ⊗ q(t) (3D, isotropic inertia),
+//
+// wrapped on periodic axes. Walls follow their imposed velocity, p(t) = p(0) + v_w t.
+//
+// It is not a granular method: it is the reference for the parts every method shares (scene,
+// state, output, periodic wrapping, the driver), exact to round-off, and the first method the
+// command line ran. Selected with `--method free`.
+#include "core/method.hpp"
+
+namespace grains {
+
+template <int D>
+class FreeFlight final : public Method<D> {
+  public:
+    explicit FreeFlight(const Scene<D>& scene) : scene_(scene) {}
+
+    std::string name() const override { return "free"; }
+    std::vector<std::string> ignored_inputs() const override;
+    void advance(State<D>& state, double until) override;
+    std::uint64_t steps() const override { return steps_; }
+
+  private:
+    const Scene<D>& scene_;
+    std::uint64_t steps_ = 0;
+};
+
+extern template class FreeFlight<2>;
+extern template class FreeFlight<3>;
+
+} // namespace grains

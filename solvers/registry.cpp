@@ -1,0 +1,45 @@
+#include "solvers/registry.hpp"
+
+#include "core/errors.hpp"
+#include "solvers/free/free_flight.hpp"
+
+namespace grains {
+
+std::vector<std::string> method_names() {
+    return {"free"};
+}
+
+std::string method_summary(const std::string& name) {
+    if (name == "free") {
+        return "free flight under gravity, no contacts (exact reference)";
+    }
+    return "";
+}
+
+template <int D>
+std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& scene) {
+    if (name == "free") {
+        return std::make_unique<FreeFlight<D>>(scene);
+    }
+    std::string known;
+    for (const std::string& m : method_names()) {
+        known += (known.empty() ? "" : ", ") + m;
+    }
+    throw SceneError("unknown method '" + name + "' (available: " + known + ")");
+}
+
+template <int D>
+std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
+    (void)scene;
+    if (name == "free") {
+        return "none: exact trajectories between output instants";
+    }
+    return "unknown method";
+}
+
+template std::unique_ptr<Method<2>> make_method<2>(const std::string&, const Scene<2>&);
+template std::unique_ptr<Method<3>> make_method<3>(const std::string&, const Scene<3>&);
+template std::string describe_timestep<2>(const std::string&, const Scene<2>&);
+template std::string describe_timestep<3>(const std::string&, const Scene<3>&);
+
+} // namespace grains

@@ -1,0 +1,31 @@
+#pragma once
+// The methods a scene can be run with, by name: what `grains run --method NAME` builds.
+#include "core/method.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace grains {
+
+// Names of every method, in the order `grains demo` runs them.
+std::vector<std::string> method_names();
+
+// One line on what the method is, for help texts.
+std::string method_summary(const std::string& name);
+
+// Builds a method for a scene; throws SceneError for an unknown name or a scene the method
+// cannot run (with the reason).
+template <int D>
+std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& scene);
+
+// The time step the method would use on this scene, as a line for `grains check`.
+template <int D>
+std::string describe_timestep(const std::string& name, const Scene<D>& scene);
+
+extern template std::unique_ptr<Method<2>> make_method<2>(const std::string&, const Scene<2>&);
+extern template std::unique_ptr<Method<3>> make_method<3>(const std::string&, const Scene<3>&);
+extern template std::string describe_timestep<2>(const std::string&, const Scene<2>&);
+extern template std::string describe_timestep<3>(const std::string&, const Scene<3>&);
+
+} // namespace grains
