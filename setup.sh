@@ -12,7 +12,7 @@ cd "$(dirname "$0")"
 # Build and run dependencies; python3-h5py and python3-matplotlib serve the post-processing
 # scripts under /usr/bin/python3.
 PACKAGES=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config clang-format
   libeigen3-dev libsuitesparse-dev libboost-graph-dev libhdf5-dev
   catch2 libtomlplusplus-dev libcli11-dev libfclib-dev
   python3-h5py python3-matplotlib
@@ -41,6 +41,16 @@ build() {
   cmake --build --preset "$preset" -j "$(nproc)"
 }
 
+# Every C++ file of the repository must be formatted by the committed .clang-format.
+format_check() {
+  local files
+  files=$(git ls-files '*.cpp' '*.hpp' 2>/dev/null || true)
+  if [ -n "$files" ]; then
+    # shellcheck disable=SC2086
+    clang-format --dry-run -Werror $files
+  fi
+}
+
 case "${1:-}" in
   deps)
     deps ;;
@@ -52,6 +62,7 @@ case "${1:-}" in
     build/release/grains demo --out build/demo ;;
   test)
     deps
+    format_check
     build release
     ctest --preset release
     build asan

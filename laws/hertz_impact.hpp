@@ -25,7 +25,9 @@ inline double effective_modulus(double e1, double nu1, double e2, double nu2) {
 }
 
 // Sphere of modulus e1, ν1 on a rigid body (1/E2 = 0).
-inline double effective_modulus_on_rigid(double e1, double nu1) { return e1 / (1.0 - nu1 * nu1); }
+inline double effective_modulus_on_rigid(double e1, double nu1) {
+    return e1 / (1.0 - nu1 * nu1);
+}
 
 inline double max_overlap(double m_star, double r_star, double e_star, double v) {
     return std::pow(15.0 * m_star * v * v / (16.0 * e_star * std::sqrt(r_star)), 0.4);

@@ -51,6 +51,8 @@ inline double collision_duration(double reduced_mass, double kn, double alpha) {
     return std::numbers::pi / std::sqrt(omega2);
 }
 
-inline double reduced_mass(double mi, double mj) { return mi * mj / (mi + mj); }
+inline double reduced_mass(double mi, double mj) {
+    return mi * mj / (mi + mj);
+}
 
 } // namespace grains::linear_dashpot

@@ -1,2 +1,74 @@
-#include <cstdio>
-int main() { std::puts("grains " GRAINS_VERSION); return 0; }
+// The grains command line: run, check, demo (docs/user-guide.md).
+//
+// Exit codes: 0 success, 1 bad input (scene file, --set, command line; one line on stderr),
+// 2 the run failed (divergence, output error; the output file keeps what was written).
+#include "core/errors.hpp"
+#include "problems/cli/commands.hpp"
+#include "solvers/registry.hpp"
+
+#include <CLI/CLI.hpp>
+#include <omp.h>
+
+#include <iostream>
+
+int main(int argc, char** argv) {
+    using namespace grains;
+    CLI::App app{"grains: discrete simulation of granular materials"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);
+    int threads = 0;
+    app.add_option("--threads", threads, "OpenMP threads (default: all cores)")
+        ->check(CLI::PositiveNumber);
+
+    std::string methods_help = "method:";
+    for (const std::string& name : method_names()) {
+        methods_help += "\n  " + name + ": " + method_summary(name);
+    }
+
+    RunCommand run;
+    CLI::App* run_app = app.add_subcommand("run", "run a scene with one method");
+    run_app->add_option("scene", run.scene, "scene file (TOML)")->required();
+    run_app->add_option("--method,-m", run.method, methods_help)->required();
+    run_app->add_option("--out,-o", run.output, "output file (default <scene>-<method>.h5)");
+    run_app->add_option("--set", run.overrides, "override a scene key: --set law.kn=2e5")
+        ->take_all();
+    run_app->add_flag("--quiet,-q", run.quiet, "no progress line");
+
+    std::filesystem::path check_scene;
+    std::vector<std::string> check_overrides;
+    CLI::App* check_app =
+        app.add_subcommand("check", "validate a scene and print its derived numbers");
+    check_app->add_option("scene", check_scene, "scene file (TOML)")->required();
+    check_app->add_option("--set", check_overrides, "override a scene key")->take_all();
+
+    DemoCommand demo;
+    CLI::App* demo_app =
+        app.add_subcommand("demo", "run the built-in two-grain collision with every method");
+    demo_app->add_option("--out,-o", demo.directory, "directory for the output files");
+    demo_app->add_flag("--quiet,-q", demo.quiet, "no progress line");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? 0 : 1;
+    }
+    if (threads > 0) {
+        omp_set_num_threads(threads);
+    }
+    try {
+        if (*run_app) {
+            return run_command(run, std::cout);
+        }
+        if (*check_app) {
+            return check_command(check_scene, check_overrides, std::cout);
+        }
+        return demo_command(demo, std::cout);
+    } catch (const SceneError& e) {
+        std::cerr << e.what() << '\n';
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "grains: " << e.what() << '\n';
+        return 2;
+    }
+}

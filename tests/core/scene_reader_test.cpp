@@ -316,8 +316,7 @@ poisson_ratio = 0.3
 )";
     CHECK(error_of(hertz) == "(no error)");
     CHECK(error_of(hertz + "kn = 1e5\n")
-              .find("[law] kn = 1e5: is a parameter of normal = \"linear\"") !=
-          std::string::npos);
+              .find("[law] kn = 1e5: is a parameter of normal = \"linear\"") != std::string::npos);
     for (const char* nu : {"0.5", "0", "-0.1", "0.7"}) {
         std::string text = hertz;
         text.replace(text.find("0.3"), 3, nu);
@@ -371,7 +370,7 @@ density = 1
     }
 }
 
-TEST_CASE("--set overrides go through the same checks", "[core][scene_reader]") {
+TEST_CASE("overrides given with --set go through the same checks", "[core][scene_reader]") {
     SECTION("values replace the file's") {
         const AnyScene any = read_scene_text(
             design_example, "scene.toml",

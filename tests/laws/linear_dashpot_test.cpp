@@ -26,7 +26,8 @@ TEST_CASE("collision duration of two equal grains matches eq. 6 of the seed", "[
     for (double e : {1.0, 0.9, 0.5, 0.1}) {
         const double ms = linear_dashpot::reduced_mass(m, m);
         CHECK(ms == m / 2);
-        const double alpha = linear_dashpot::damping_ratio(e) * linear_dashpot::critical_damping(ms, kn);
+        const double alpha =
+            linear_dashpot::damping_ratio(e) * linear_dashpot::critical_damping(ms, kn);
         CHECK(linear_dashpot::critical_damping(ms, kn) == Approx(std::sqrt(2 * m * kn)));
         const double eq6 = std::numbers::pi / std::sqrt(2 * kn / m - (alpha / m) * (alpha / m));
         CHECK(linear_dashpot::collision_duration(ms, kn, alpha) == Approx(eq6).epsilon(1e-14));

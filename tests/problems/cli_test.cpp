@@ -1,0 +1,176 @@
+// The grains program as a user meets it: exit codes, one-line errors, check's numbers.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct Outcome {
+    int code = -1;
+    std::string out;
+    std::string err;
+};
+
+std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+std::filesystem::path scratch(const std::string& name) {
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("grains_cli_test_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+Outcome grains(const std::string& arguments) {
+    const std::filesystem::path out = scratch("stdout.txt"), err = scratch("stderr.txt");
+    const std::string command =
+        std::string(GRAINS_CLI) + " " + arguments + " >" + out.string() + " 2>" + err.string();
+    const int status = std::system(command.c_str());
+    Outcome o;
+    o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    o.out = slurp(out);
+    o.err = slurp(err);
+    return o;
+}
+
+std::filesystem::path write_scene(const std::string& name, const std::string& text) {
+    const std::filesystem::path p = scratch(name);
+    std::ofstream(p) << text;
+    return p;
+}
+
+const std::filesystem::path design_example =
+    std::filesystem::path(GRAINS_SOURCE_DIR) / "problems/scenes/design_example.toml";
+
+std::string with(const std::string& from, const std::string& to) {
+    std::string text = slurp(design_example);
+    const std::size_t at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    return text.replace(at, from.size(), to);
+}
+
+// The number printed after `label` on the report line that contains it.
+double number_after(const std::string& report, const std::string& label) {
+    const std::size_t at = report.find(label);
+    REQUIRE(at != std::string::npos);
+    std::istringstream line(report.substr(at + label.size()));
+    double x = NAN;
+    line >> x;
+    return x;
+}
+
+int lines(const std::string& s) {
+    int n = 0;
+    for (char c : s) {
+        n += c == '\n';
+    }
+    return n;
+}
+
+} // namespace
+
+TEST_CASE("grains check prints ζ and τ_c of PHYSICS.md §1 for the DESIGN.md example",
+          "[problems][cli]") {
+    const Outcome o = grains("check " + design_example.string());
+    INFO(o.out << o.err);
+    REQUIRE(o.code == 0);
+    // Equal disks of diameter 1 and density 1: m = π/4. e_N = 0.5, K_N = 1e5.
+    const double m = std::numbers::pi / 4, kn = 1e5, e = 0.5;
+    const double zeta =
+        -std::log(e) / std::sqrt(std::numbers::pi * std::numbers::pi + std::log(e) * std::log(e));
+    const double alpha_n = zeta * std::sqrt(2 * m * kn);
+    const double tau_c =
+        std::numbers::pi / std::sqrt(2 * kn / m - std::pow(alpha_n / m, 2)); // eq. 6
+    // The report prints 6 significant digits.
+    CHECK(number_after(o.out, "ζ = α_N/α_c") == Approx(zeta).epsilon(1e-5));
+    CHECK(number_after(o.out, "α_N = ζ α_c") == Approx(alpha_n).epsilon(1e-5));
+    CHECK(number_after(o.out, "τ_c") == Approx(tau_c).epsilon(1e-5));
+    CHECK(o.out.find("grains                  2") != std::string::npos);
+    CHECK(o.out.find("free") != std::string::npos);
+    CHECK(o.err.empty());
+}
+
+TEST_CASE("bad scene files exit 1 with one line naming file:line:column and the key",
+          "[problems][cli]") {
+    struct Case {
+        std::string name, text, expected;
+    };
+    const std::vector<Case> cases = {
+        {"typo", with("kn = 1.0e5", "kn_ = 1.0e5"), ":10:1: [law] unknown key 'kn_'"},
+        {"type", with("kn = 1.0e5", "kn = \"stiff\""),
+         ":10:6: [law] kn = \"stiff\": expected a number > 0, found a string"},
+        {"range", with("restitution = 0.5", "restitution = 1.5"),
+         ":13:15: [law] restitution = 1.5: must be in [0, 1]"},
+        {"malformed", with("kn = 1.0e5", "kn = = 1"), ":10:6: malformed TOML"},
+    };
+    for (const Case& c : cases) {
+        const std::filesystem::path scene = write_scene(c.name + ".toml", c.text);
+        for (const char* command : {"check ", "run --method free "}) {
+            const Outcome o = grains(std::string(command) + scene.string());
+            INFO(c.name << ": " << o.err);
+            CHECK(o.code == 1);
+            CHECK(lines(o.err) == 1);
+            CHECK(o.err.rfind(scene.string() + c.expected, 0) == 0);
+        }
+    }
+}
+
+TEST_CASE("override errors exit 1 naming the override", "[problems][cli]") {
+    const Outcome o = grains("check " + design_example.string() + " --set law.kn=-1");
+    CHECK(o.code == 1);
+    CHECK(o.err == "--set law.kn=-1: [law] kn = -1: must be > 0\n");
+}
+
+TEST_CASE("command-line mistakes exit 1", "[problems][cli]") {
+    CHECK(grains("").code == 1);
+    CHECK(grains("frobnicate").code == 1);
+    CHECK(grains("run " + design_example.string()).code == 1); // no --method
+    const Outcome unknown = grains("run " + design_example.string() + " --method nope");
+    CHECK(unknown.code == 1);
+    CHECK(unknown.err.find("unknown method 'nope' (available: free") != std::string::npos);
+    const Outcome missing = grains("check /nonexistent.toml");
+    CHECK(missing.code == 1);
+    CHECK(missing.err == "/nonexistent.toml: cannot open the scene file\n");
+    CHECK(grains("--version").code == 0);
+    CHECK(grains("--help").code == 0);
+}
+
+TEST_CASE("grains run writes its HDF5 file and XDMF sidecar", "[problems][cli]") {
+    const std::filesystem::path out = scratch("design.h5");
+    const Outcome o =
+        grains("run " + design_example.string() + " --method free --quiet --out " + out.string());
+    INFO(o.out << o.err);
+    CHECK(o.code == 0);
+    CHECK(std::filesystem::exists(out));
+    CHECK(std::filesystem::exists(scratch("design.xdmf")));
+    CHECK(o.out.find("51 frames") != std::string::npos);
+}
+
+TEST_CASE("an output that cannot be written is a run failure, exit 2", "[problems][cli]") {
+    const Outcome o = grains("run " + design_example.string() +
+                             " --method free --quiet --out /nonexistent/dir/run.h5");
+    CHECK(o.code == 2);
+    CHECK(lines(o.err) == 1);
+    CHECK(o.err.find("/nonexistent/dir/run.h5") != std::string::npos);
+}
+
+TEST_CASE("grains demo runs every method on the built-in scene", "[problems][cli]") {
+    const std::filesystem::path dir = scratch("demo");
+    const Outcome o = grains("demo --quiet --out " + dir.string());
+    INFO(o.out << o.err);
+    CHECK(o.code == 0);
+    CHECK(std::filesystem::exists(dir / "demo-free.h5"));
+    CHECK(o.out.find("final velocities") != std::string::npos);
+}
