@@ -21,6 +21,9 @@ void common_series_values(const Scene<D>& scene, const State<D>& state, std::spa
     Vec<D> momentum = Vec<D>::Zero();
     const Vec<D> L = scene.box.length();
     for (std::size_t i = 0; i < state.size(); ++i) {
+        if (scene.grains.fixed[i]) {
+            continue;
+        }
         const double m = scene.grains.mass[i];
         translational += 0.5 * m * state.velocity[i].squaredNorm();
         rotational += 0.5 * scene.grains.inertia[i] * squared_norm(state.angular_velocity[i]);

@@ -8,6 +8,9 @@
 //   gravitational_energy  −Σ m g · x̃, with x̃ the unwrapped position x + n ⊙ L (a grain that
 //                         crosses a periodic boundary along gravity keeps losing height)
 //   momentum_x, _y, _z    Σ m v
+//
+// Sums run over the free grains: fixed grains (glued in rough walls, motion imposed) are
+// boundary bodies like walls, and their imposed motion is no part of the system's energy.
 #include "core/scene.hpp"
 #include "core/state.hpp"
 

@@ -75,6 +75,7 @@ RunReader::RunReader(const std::filesystem::path& file) : path_(file) {
     dimension_ = static_cast<int>(dimension);
     method_ = hdf5::read_string_attribute(root, "method", path_);
     scene_text_ = hdf5::read_string_attribute(root, "scene", path_);
+    overrides_ = hdf5::read_string_attribute(root, "overrides", path_);
     version_ = hdf5::read_string_attribute(root, "version", path_);
     status_ = hdf5::read_string_attribute(root, "status", path_);
     seed_ = hdf5::read_unsigned_attribute(root, "seed", path_);
@@ -145,6 +146,8 @@ GrainProperties RunReader::grain_properties() const {
         hdf5::read_dataset(group.get(), names[a], H5T_NATIVE_DOUBLE, grains_, 0, arrays[a]->data(),
                            path_);
     }
+    g.fixed.resize(grains_);
+    hdf5::read_dataset(group.get(), "fixed", H5T_NATIVE_UINT8, grains_, 0, g.fixed.data(), path_);
     return g;
 }
 

@@ -39,6 +39,8 @@ class RunReader {
     int dimension() const { return dimension_; }
     const std::string& method() const { return method_; }
     const std::string& scene_text() const { return scene_text_; }
+    // The --set overrides applied to the scene text, one per line (empty if none).
+    const std::string& overrides() const { return overrides_; }
     const std::string& version() const { return version_; }
     const std::string& status() const { return status_; } // "running", "completed", "failed: …"
     std::uint64_t seed() const { return seed_; }
@@ -77,6 +79,7 @@ class RunReader {
     int dimension_ = 0;
     std::string method_;
     std::string scene_text_;
+    std::string overrides_;
     std::string version_;
     std::string status_;
     std::uint64_t seed_ = 0;

@@ -129,7 +129,8 @@ RunWriter<D>::RunWriter(const std::filesystem::path& file, const Scene<D>& scene
         }
     }
     const GrainProperties& g = scene.grains;
-    if (g.density.size() != grains_ || g.mass.size() != grains_ || g.inertia.size() != grains_) {
+    if (g.density.size() != grains_ || g.mass.size() != grains_ || g.inertia.size() != grains_ ||
+        g.fixed.size() != grains_) {
         misuse(path_, "scene grain arrays of different lengths");
     }
 
@@ -150,6 +151,11 @@ RunWriter<D>::RunWriter(const std::filesystem::path& file, const Scene<D>& scene
     hdf5::write_attribute(root, "method", method, path_);
     hdf5::write_integer_attribute(root, "dimension", D, path_);
     hdf5::write_attribute(root, "scene", scene.source_text, path_);
+    std::string overrides;
+    for (const std::string& o : scene.overrides) {
+        overrides += (overrides.empty() ? "" : "\n") + o;
+    }
+    hdf5::write_attribute(root, "overrides", overrides, path_);
     hdf5::write_attribute(root, "version", GRAINS_VERSION, path_);
     hdf5::write_unsigned_attribute(root, "seed", scene.seed, path_);
     hdf5::write_integer_attribute(root, "grains", static_cast<std::int64_t>(grains_), path_);
@@ -171,6 +177,8 @@ RunWriter<D>::RunWriter(const std::filesystem::path& file, const Scene<D>& scene
                             path_);
         hdf5::write_dataset(gid, "mass", H5T_NATIVE_DOUBLE, grains_, 0, g.mass.data(), dcpl, path_);
         hdf5::write_dataset(gid, "inertia", H5T_NATIVE_DOUBLE, grains_, 0, g.inertia.data(), dcpl,
+                            path_);
+        hdf5::write_dataset(gid, "fixed", H5T_NATIVE_UINT8, grains_, 0, g.fixed.data(), dcpl,
                             path_);
     }
     if (walls_ > 0) {

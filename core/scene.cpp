@@ -9,13 +9,15 @@ namespace grains {
 
 template <int D>
 void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, double diameter,
-               double density, const Spin<D>& angular_velocity, const Orientation<D>& orientation) {
+               double density, const Spin<D>& angular_velocity, const Orientation<D>& orientation,
+               bool fixed) {
     GrainProperties& g = scene.grains;
     g.diameter.push_back(diameter);
     g.density.push_back(density);
     const double m = grain_mass<D>(diameter, density);
     g.mass.push_back(m);
     g.inertia.push_back(grain_inertia<D>(m, diameter));
+    g.fixed.push_back(fixed ? 1 : 0);
 
     State<D>& s = scene.initial;
     s.position.push_back(position);
@@ -54,8 +56,8 @@ void validate(const Scene<D>& scene) {
     const State<D>& s = scene.initial;
     const std::size_t n = g.size();
     if (g.density.size() != n || g.mass.size() != n || g.inertia.size() != n ||
-        s.position.size() != n || s.velocity.size() != n || s.angular_velocity.size() != n ||
-        s.orientation.size() != n || s.image.size() != n) {
+        g.fixed.size() != n || s.position.size() != n || s.velocity.size() != n ||
+        s.angular_velocity.size() != n || s.orientation.size() != n || s.image.size() != n) {
         fail("grain arrays of different lengths");
     }
     for (std::size_t i = 0; i < n; ++i) {
@@ -106,9 +108,9 @@ void validate(const Scene<D>& scene) {
 }
 
 template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, double, double, const Spin<2>&,
-                           const Orientation<2>&);
+                           const Orientation<2>&, bool);
 template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double, const Spin<3>&,
-                           const Orientation<3>&);
+                           const Orientation<3>&, bool);
 template void validate<2>(const Scene<2>&);
 template void validate<3>(const Scene<3>&);
 

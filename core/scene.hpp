@@ -50,10 +50,12 @@ struct EdSettings {};
 
 // Grain properties that do not change during a run: structure of arrays by grain index.
 struct GrainProperties {
-    std::vector<double> diameter; // (n)
-    std::vector<double> density;  // (n) mass per unit area in 2D, per unit volume in 3D
-    std::vector<double> mass;     // (n) derived: grain_mass<D>(d, ρ)
-    std::vector<double> inertia;  // (n) derived: grain_inertia<D>(m, d)
+    std::vector<double> diameter;    // (n)
+    std::vector<double> density;     // (n) mass per unit area in 2D, per unit volume in 3D
+    std::vector<double> mass;        // (n) derived: grain_mass<D>(d, ρ)
+    std::vector<double> inertia;     // (n) derived: grain_inertia<D>(m, d)
+    std::vector<std::uint8_t> fixed; // (n) 1: motion imposed (a grain glued in a rough wall):
+                                     // it keeps its velocity and spin whatever acts on it
 
     std::size_t size() const { return diameter.size(); }
 };
@@ -95,7 +97,7 @@ struct Scene {
 template <int D>
 void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, double diameter,
                double density, const Spin<D>& angular_velocity = zero_spin<D>(),
-               const Orientation<D>& orientation = identity_orientation<D>());
+               const Orientation<D>& orientation = identity_orientation<D>(), bool fixed = false);
 
 // Checks the physical ranges and the consistency of a scene built in C++ (the file reader
 // checks each key as it reads it, with the key's position in the file). Throws SceneError.
@@ -103,9 +105,9 @@ template <int D>
 void validate(const Scene<D>& scene);
 
 extern template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, double, double,
-                                  const Spin<2>&, const Orientation<2>&);
+                                  const Spin<2>&, const Orientation<2>&, bool);
 extern template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double,
-                                  const Spin<3>&, const Orientation<3>&);
+                                  const Spin<3>&, const Orientation<3>&, bool);
 extern template void validate<2>(const Scene<2>&);
 extern template void validate<3>(const Scene<3>&);
 

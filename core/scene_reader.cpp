@@ -169,6 +169,7 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
         const Orientation<D> orientation = read_orientation<D>(f, "orientation");
         const double diameter = f.number("diameter", Range::positive());
         const double density = f.number("density", Range::positive());
+        const bool fixed = f.boolean("fixed", false);
         for (int a = 0; a < D; ++a) {
             if (box.periodic[a] && !(position[a] >= box.lower[a] && position[a] < box.upper[a])) {
                 std::ostringstream why;
@@ -178,7 +179,7 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
             }
         }
         f.finish();
-        add_grain<D>(scene, position, velocity, diameter, density, spin, orientation);
+        add_grain<D>(scene, position, velocity, diameter, density, spin, orientation, fixed);
     }
 }
 

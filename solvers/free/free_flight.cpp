@@ -19,6 +19,13 @@ void FreeFlight<D>::advance(State<D>& state, double until) {
     }
     const Vec<D>& g = scene_.gravity;
     for (std::size_t i = 0; i < state.size(); ++i) {
+        if (scene_.grains.fixed[i]) {
+            // Imposed motion: constant velocity and spin, gravity does not act.
+            state.position[i] += state.velocity[i] * dt;
+            state.orientation[i] = rotated(state.orientation[i], state.angular_velocity[i], dt);
+            scene_.box.wrap(state.position[i], state.image[i]);
+            continue;
+        }
         state.position[i] += state.velocity[i] * dt + 0.5 * g * dt * dt;
         state.velocity[i] += g * dt;
         state.orientation[i] = rotated(state.orientation[i], state.angular_velocity[i], dt);

@@ -50,7 +50,8 @@ Scene<D> run_scene(std::size_t grains, std::size_t walls, bool periodic) {
             x[a] = uniform(key(1, g, a), 0.0, 10.0);
         }
         add_grain<D>(scene, x, Vec<D>::Zero(), uniform(key(2, g), 0.5, 1.5),
-                     uniform(key(3, g), 1.0, 3.0));
+                     uniform(key(3, g), 1.0, 3.0), zero_spin<D>(), identity_orientation<D>(),
+                     /*fixed=*/g % 7 == 3);
     }
     for (std::size_t w = 0; w < walls; ++w) {
         Wall<D> wall;

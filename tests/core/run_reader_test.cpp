@@ -33,6 +33,7 @@ void check_round_trip(std::size_t n, std::size_t walls, bool periodic, std::size
     CHECK(run.status() == "completed");
     CHECK(run.version() == GRAINS_VERSION);
     CHECK(run.scene_text() == scene.source_text);
+    CHECK(run.overrides() == "");
     CHECK(run.seed() == scene.seed);
     CHECK(run.grain_count() == n);
     CHECK(run.wall_count() == walls);
@@ -43,6 +44,7 @@ void check_round_trip(std::size_t n, std::size_t walls, bool periodic, std::size
     CHECK(same_bytes(g.density, scene.grains.density));
     CHECK(same_bytes(g.mass, scene.grains.mass));
     CHECK(same_bytes(g.inertia, scene.grains.inertia));
+    CHECK(g.fixed == scene.grains.fixed);
     const std::vector<Wall<D>> w = run.walls<D>();
     REQUIRE(w.size() == walls);
     for (std::size_t k = 0; k < walls; ++k) {

@@ -99,6 +99,7 @@ TEST_CASE("the DESIGN.md example reads with every key", "[core][scene_reader]") 
     REQUIRE(s.grain_count() == 2);
     CHECK(s.initial.position[1] == Vec<2>(1.5, 0.0));
     CHECK(s.initial.velocity[1] == Vec<2>(-1.0, 0.0));
+    CHECK(s.grains.fixed == std::vector<std::uint8_t>{0, 0});
     CHECK(s.grains.mass[0] == Approx(std::numbers::pi / 4).epsilon(1e-15));
     CHECK(s.grains.inertia[0] == Approx(std::numbers::pi / 32).epsilon(1e-15));
     REQUIRE(s.wall_count() == 1);
@@ -241,6 +242,9 @@ TEST_CASE("a wrong type is an error naming the key and what was expected", "[cor
     SECTION("a number for a boolean") {
         CHECK(error_of(edited("periodic = [true, false]", "periodic = [1, false]"))
                   .find("[box] periodic") != std::string::npos);
+        CHECK(error_of(edited("density = 1.0", "density = 1.0\nfixed = \"yes\""))
+                  .find("[[grain]] 0 fixed = \"yes\": expected true or false") !=
+              std::string::npos);
         CHECK(error_of(edited("timestep = 0.0", "timestep = 0.0\nallow_initial_overlap = 1"))
                   .find("[md] allow_initial_overlap = 1: expected true or false") !=
               std::string::npos);
@@ -374,8 +378,9 @@ TEST_CASE("overrides given with --set go through the same checks", "[core][scene
     SECTION("values replace the file's") {
         const AnyScene any = read_scene_text(
             design_example, "scene.toml",
-            std::vector<std::string>{"law.kn=2e5", "duration=0.1", "grain.1.velocity=[-2, 0]",
-                                     "grain[0].diameter=0.5", "law.normal=linear", "cd.solver=apgd",
+            std::vector<std::string>{"law.kn=2e5", "duration=0.1", "grain.1.fixed=true",
+                                     "grain.1.velocity=[-2, 0]", "grain[0].diameter=0.5",
+                                     "law.normal=linear", "cd.solver=apgd",
                                      "md.allow_initial_overlap=true"});
         const Scene<2>& s = std::get<Scene<2>>(any);
         CHECK(s.law.kn == 2e5);
@@ -384,7 +389,8 @@ TEST_CASE("overrides given with --set go through the same checks", "[core][scene
         CHECK(s.grains.diameter[0] == 0.5);
         CHECK(s.cd.solver == "apgd");
         CHECK(s.md.allow_initial_overlap);
-        CHECK(s.overrides.size() == 7);
+        CHECK(s.overrides.size() == 8);
+        CHECK(s.grains.fixed == std::vector<std::uint8_t>{0, 1});
     }
     SECTION("a missing table is created") {
         const AnyScene any = read_scene_text("dimension = 2\nduration = 1\n", "s.toml",

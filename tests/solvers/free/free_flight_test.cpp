@@ -116,6 +116,23 @@ TEST_CASE("free flight follows the exact parabola (2D, 3D, periodic or not)", "[
     free_flight_case<3>(true);
 }
 
+TEST_CASE("fixed grains keep their imposed motion under gravity", "[solvers][free]") {
+    Scene<2> s;
+    s.duration = 1.0;
+    s.output_interval = 0.5;
+    s.gravity = Vec<2>(0.0, -9.81);
+    add_grain<2>(s, Vec<2>(0.0, 0.0), Vec<2>(1.0, 0.0), 1.0, 1.0, /*angular_velocity=*/2.0,
+                 /*orientation=*/0.0, /*fixed=*/true);
+    add_grain<2>(s, Vec<2>(0.0, 5.0), Vec<2>(1.0, 0.0), 1.0, 1.0);
+    FreeFlight<2> method(s);
+    State<2> st = s.initial;
+    method.advance(st, 0.5);
+    CHECK(st.position[0] == Vec<2>(0.5, 0.0));
+    CHECK(st.velocity[0] == Vec<2>(1.0, 0.0));
+    CHECK(st.orientation[0] == 1.0);
+    CHECK(st.velocity[1].y() == Approx(-9.81 * 0.5));
+}
+
 TEST_CASE("free flight moves walls with their imposed velocity", "[solvers][free]") {
     Scene<2> s;
     s.duration = 1.0;
