@@ -77,11 +77,16 @@ struct Box {
 
 // A wall is the half-space {x : (x − p)·n ≥ 0}: grains stay on the side the unit normal n points
 // to. Its reference point moves with the imposed velocity: p(t) = point + velocity · t.
+//
+// Its material, for the Hertz law: youngs_modulus ≤ 0 means "the grains' material", +∞ a rigid
+// wall (1/E = 0); poisson_ratio < 0 likewise means the grains' ν.
 template <int D>
 struct Wall {
     Vec<D> point = Vec<D>::Zero();
     Vec<D> normal = Vec<D>::UnitY();
     Vec<D> velocity = Vec<D>::Zero();
+    double youngs_modulus = 0.0;
+    double poisson_ratio = -1.0;
 };
 
 } // namespace grains

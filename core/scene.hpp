@@ -26,6 +26,7 @@ struct LawParameters {
     double friction = 0.0;       // Coulomb coefficient μ
     double restitution = 1.0;    // normal restitution e_N
     double tangential_restitution = 0.0; // tangential restitution e_T (cd, ed)
+    double cohesion = 0.0;               // γ of the 2D cohesion model F^C = −γ √(d* h) (md)
 
     bool has_kn() const { return kn > 0.0; }
     double tangential_stiffness() const { return kt >= 0.0 ? kt : kn / 2.0; }
@@ -35,8 +36,12 @@ struct LawParameters {
 struct FreeSettings {};
 
 struct MdSettings {
-    double timestep = 0.0;              // 0 = automatic (a fraction of the collision time τ_c)
+    double timestep = 0.0;              // 0 = automatic: timestep_fraction · τ_c
+    double timestep_fraction = 0.02;    // of the shortest collision time τ_c (1/50)
+    bool allow_large_timestep = false;  // accept a timestep above τ_c / 10
     bool allow_initial_overlap = false; // accept grains overlapping at t = 0
+    double skin = -1.0;                 // Verlet skin (length); < 0: 0.1 × mean diameter
+    double reference_speed = 0.0;       // Hertz τ_c is taken at this approach speed; 0: derived
 };
 
 struct CdSettings {

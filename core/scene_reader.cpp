@@ -67,7 +67,8 @@ Orientation<D> read_orientation(TomlFields& f, std::string_view key) {
     }
 }
 
-LawParameters read_law(const toml::table* table, const std::string& path, std::string_view text) {
+LawParameters read_law(const toml::table* table, const std::string& path, std::string_view text,
+                       int dimension) {
     LawParameters law;
     if (table == nullptr) {
         return law;
@@ -97,6 +98,10 @@ LawParameters read_law(const toml::table* table, const std::string& path, std::s
     law.friction = f.number("friction", Range::non_negative(), 0.0);
     law.restitution = f.number("restitution", Range::closed(0.0, 1.0), 1.0);
     law.tangential_restitution = f.number("tangential_restitution", Range::closed(-1.0, 1.0), 0.0);
+    law.cohesion = f.number("cohesion", Range::non_negative(), 0.0);
+    if (law.cohesion > 0.0 && dimension == 3) {
+        f.fail("cohesion", "the cohesion model F = −γ √(d h) is a model of disks (dimension 2)");
+    }
     f.finish();
     return law;
 }
@@ -128,6 +133,7 @@ Box<D> read_box(const toml::table* table, const std::string& path, std::string_v
 template <int D>
 void read_walls(Scene<D>& scene, const toml::array* walls, const std::string& path,
                 std::string_view text) {
+    const NormalLaw law = scene.law.normal;
     if (walls == nullptr) {
         return;
     }
@@ -141,6 +147,17 @@ void read_walls(Scene<D>& scene, const toml::array* walls, const std::string& pa
         }
         wall.normal = normal.normalized();
         wall.velocity = f.vector<D>("velocity", Vec<D>::Zero());
+        if (law == NormalLaw::linear) {
+            for (const char* key : {"youngs_modulus", "poisson_ratio"}) {
+                if (f.has(key)) {
+                    f.fail(key, "is a parameter of the Hertz law (this scene has normal = "
+                                "\"linear\")");
+                }
+            }
+        }
+        // inf (TOML's literal) is allowed: a rigid wall.
+        wall.youngs_modulus = f.number("youngs_modulus", Range::positive_or_infinite(), 0.0);
+        wall.poisson_ratio = f.number("poisson_ratio", Range::open(0.0, 0.5), -1.0);
         for (int a = 0; a < D; ++a) {
             if (scene.box.periodic[a] && std::abs(wall.normal[a]) > 1e-12) {
                 f.fail("normal", std::string("a wall cannot cut the periodic axis ") +
@@ -192,7 +209,11 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
     if (const toml::table* t = sub_table(top, "md")) {
         TomlFields f(*t, "[md]", path, text);
         scene.md.timestep = f.number("timestep", Range::non_negative(), 0.0);
+        scene.md.timestep_fraction = f.number("timestep_fraction", {0.0, 1.0, true, false}, 0.02);
+        scene.md.allow_large_timestep = f.boolean("allow_large_timestep", false);
         scene.md.allow_initial_overlap = f.boolean("allow_initial_overlap", false);
+        scene.md.skin = f.number("skin", Range::non_negative(), -1.0);
+        scene.md.reference_speed = f.number("reference_speed", Range::positive(), 0.0);
         f.finish();
     }
     if (const toml::table* t = sub_table(top, "cd")) {
@@ -250,7 +271,7 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
     scene.gravity = top.vector<D>("gravity", Vec<D>::Zero());
     top.string("description", std::string());
 
-    scene.law = read_law(sub_table(top, "law"), path, text);
+    scene.law = read_law(sub_table(top, "law"), path, text, D);
     const toml::table* box_table = sub_table(top, "box");
     scene.box = read_box<D>(box_table, path, text);
     read_walls<D>(scene, table_array(top, "wall"), path, text);

@@ -9,6 +9,9 @@
 namespace grains {
 
 bool Range::contains(double x) const {
+    if (infinity && std::isinf(x) && x > 0.0) {
+        return true;
+    }
     if (!std::isfinite(x)) {
         return false;
     }
@@ -84,7 +87,8 @@ std::string Range::describe() const {
                number_text(*max) + (max_open ? ")" : "]");
     }
     if (min) {
-        return std::string(min_open ? "> " : ">= ") + number_text(*min);
+        return std::string(min_open ? "> " : ">= ") + number_text(*min) +
+               (infinity ? " (inf allowed)" : "");
     }
     if (max) {
         return std::string(max_open ? "< " : "<= ") + number_text(*max);

@@ -25,12 +25,15 @@ struct Range {
     std::optional<double> max;
     bool min_open = false;
     bool max_open = false;
+    bool infinity = false; // +∞ is allowed
 
     static Range positive() { return {0.0, std::nullopt, true, false}; }
     static Range non_negative() { return {0.0, std::nullopt, false, false}; }
     static Range closed(double a, double b) { return {a, b, false, false}; }
     static Range open(double a, double b) { return {a, b, true, true}; }
     static Range any() { return {}; }
+    // > 0, +∞ allowed (a rigid wall's modulus).
+    static Range positive_or_infinite() { return {0.0, std::nullopt, true, false, true}; }
 
     bool contains(double x) const;
     std::string describe() const;

@@ -2,16 +2,19 @@
 
 #include "core/errors.hpp"
 #include "solvers/free/free_flight.hpp"
+#include "solvers/md/md_model.hpp"
+#include "solvers/md/molecular_dynamics.hpp"
 
 namespace grains {
 
-std::vector<std::string> method_names() {
-    return {"free"};
-}
+std::vector<std::string> method_names() { return {"free", "md"}; }
 
 std::string method_summary(const std::string& name) {
     if (name == "free") {
         return "free flight under gravity, no contacts (exact reference)";
+    }
+    if (name == "md") {
+        return "soft-contact molecular dynamics (linear or Hertz–Mindlin, Coulomb, damping)";
     }
     return "";
 }
@@ -20,6 +23,9 @@ template <int D>
 std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& scene) {
     if (name == "free") {
         return std::make_unique<FreeFlight<D>>(scene);
+    }
+    if (name == "md") {
+        return std::make_unique<MolecularDynamics<D>>(scene);
     }
     std::string known;
     for (const std::string& m : method_names()) {
@@ -33,6 +39,9 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
     (void)scene;
     if (name == "free") {
         return "none: exact trajectories between output instants";
+    }
+    if (name == "md") {
+        return describe_md_timestep<D>(scene);
     }
     return "unknown method";
 }

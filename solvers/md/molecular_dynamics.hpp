@@ -1,0 +1,76 @@
+#pragma once
+// md: soft-contact molecular dynamics (DEM), `--method md` (PHYSICS.md §2, docs/theory/md.md).
+//
+// Integration: velocity Verlet for translation and rotation (kick–drift–force–kick),
+//     v ← v + F/m Δt/2,  ω ← ω + τ/I Δt/2,  x ← x + v Δt,  q ← exp(ω Δt/2) ⊗ q,
+//     F, τ ← contacts at (x, v at the half step),  v ← v + F/m Δt/2,  ω ← ω + τ/I Δt/2,
+// second order and symplectic for the conservative part. The velocities the contacts see are
+// those of the half step, as in LAMMPS. Spheres have isotropic inertia: no gyroscopic term.
+// Fixed grains move with their imposed velocity; walls with theirs.
+//
+// Contacts: the neighbour search lists the pairs within a Verlet skin s (md.skin); they are the
+// edges of the contact network, rebuilt when a grain (or a wall) has moved by more than s/2 since
+// the last rebuild, so that no pair can come into contact unseen. The tangential history
+// survives rebuilds with the network's contact identity. Pairs of two fixed grains are left out.
+// Between rebuilds positions are not wrapped: on periodic axes a grain may lie up to s/2 outside
+// the box; position + image ⊙ L is always its unwrapped position.
+//
+// Threads: every loop runs over grains with OpenMP and writes only that grain's data (the
+// contacts' share of grain j is stored per contact and gathered by j): results are bitwise the
+// same for any number of threads.
+//
+// Failure: a non-finite force, or a grain that would move by more than its diameter in the next
+// step, stops the run (RunFailure naming the step, the time and the grain); the frames written
+// so far are kept.
+#include "core/contact_network.hpp"
+#include "core/method.hpp"
+#include "core/neighbour_search.hpp"
+#include "solvers/md/md_forces.hpp"
+#include "solvers/md/md_model.hpp"
+
+namespace grains {
+
+template <int D>
+class MolecularDynamics final : public Method<D> {
+  public:
+    explicit MolecularDynamics(const Scene<D>& scene);
+
+    std::string name() const override { return "md"; }
+    std::vector<std::string> ignored_inputs() const override { return model_.ignored; }
+    std::vector<std::string> series_names() const override;
+
+    void start(State<D>& state) override;
+    void advance(State<D>& state, double until) override;
+    void series_values(std::span<double> out) const override;
+    void contacts(const State<D>& state, FrameContacts<D>& out) const override;
+    std::uint64_t steps() const override { return step_; }
+
+    const MdModel<D>& model() const { return model_; }
+    std::uint64_t rebuilds() const { return rebuilds_; }
+
+  private:
+    void rebuild(State<D>& state);
+    void set_contact_parameters(const State<D>& state);
+    void evaluate_forces(const State<D>& state, double elapsed);
+    void kick_and_drift(State<D>& state);
+    void gather_and_kick(State<D>& state, bool kick);
+    void step(State<D>& state);
+
+    const Scene<D>& scene_;
+    MdModel<D> model_;
+    NeighbourSearch<D> search_;
+    ContactNetwork<D> network_;
+    std::vector<ContactKey> keys_;
+    MdGrains<D> grains_;
+    MdContacts<D> contacts_;
+    std::vector<Vec<D>> wall_reference_; // wall points at the last rebuild
+    const State<D>* state_ = nullptr;    // the state of the last advance, for series_values
+    std::uint64_t step_ = 0;
+    std::uint64_t rebuilds_ = 0;
+    double max_displacement2_ = 0.0; // of a grain since the last rebuild (squared)
+};
+
+extern template class MolecularDynamics<2>;
+extern template class MolecularDynamics<3>;
+
+} // namespace grains
