@@ -86,12 +86,27 @@ inline double rotated(double theta, double w, double dt) {
 }
 inline Eigen::Quaterniond rotated(const Eigen::Quaterniond& q, const Eigen::Vector3d& w,
                                   double dt) {
-    const double angle = w.norm() * dt;
-    if (angle == 0.0) {
-        return q;
+    // exp(ω Δt/2) = (cos(θ/2), sin(θ/2) ω/|ω|), θ = |ω| Δt. Below θ = 10⁻², the series to the
+    // fourth order is exact to round-off (the next term is (θ/2)⁶/720 < 10⁻¹⁷) and needs no
+    // sin, cos or division: the usual case of a step.
+    const double w2 = w.squaredNorm();
+    const double theta2 = w2 * dt * dt;
+    double c, s; // cos(θ/2), sin(θ/2)/|ω|
+    if (theta2 < 1e-4) {
+        const double h2 = 0.25 * theta2;
+        c = 1.0 - h2 / 2.0 + h2 * h2 / 24.0;
+        s = 0.5 * dt * (1.0 - h2 / 6.0 + h2 * h2 / 120.0);
+    } else {
+        const double norm = std::sqrt(w2);
+        c = std::cos(0.5 * norm * dt);
+        s = std::sin(0.5 * norm * dt) / norm;
     }
-    const Eigen::Quaterniond dq(Eigen::AngleAxisd(angle, w.normalized()));
-    return (dq * q).normalized();
+    const Eigen::Quaterniond dq(c, s * w.x(), s * w.y(), s * w.z());
+    Eigen::Quaterniond r = dq * q;
+    // The product of unit quaternions is unit up to round-off; one Newton step on 1/‖r‖,
+    // r ← r (3 − ‖r‖²)/2, removes that drift to O(ε²) without a square root or a division.
+    r.coeffs() *= 0.5 * (3.0 - r.squaredNorm());
+    return r;
 }
 
 // Grain mass and moment of inertia from diameter d and density ρ. In 2D the density is per unit

@@ -25,12 +25,25 @@ std::string g(double x) {
     return buffer;
 }
 
-bool finite(double x) {
-    return std::isfinite(x);
-}
 template <int D>
 bool finite(const Vec<D>& v) {
     return v.allFinite();
+}
+bool finite_spin(double w) {
+    return std::isfinite(w);
+}
+bool finite_spin(const Vec<3>& w) {
+    return w.allFinite();
+}
+
+// Code of a raw periodic shift s ∈ {−1, 0, 1}^D: Σ (s_a + 1) 3^a.
+template <int D>
+std::uint8_t shift_code(const ImageCount<D>& s) {
+    int code = 0;
+    for (int a = D - 1; a >= 0; --a) {
+        code = 3 * code + (s[a] + 1);
+    }
+    return static_cast<std::uint8_t>(code);
 }
 
 } // namespace
@@ -47,11 +60,11 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
         }
     }
     const std::size_t n = scene.grain_count();
-    grains_.radius.resize(n);
+    grains_.body.resize(n);
     grains_.inverse_mass.resize(n);
     grains_.inverse_inertia.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        grains_.radius[i] = 0.5 * scene.grains.diameter[i];
+        grains_.body[i].radius = 0.5 * scene.grains.diameter[i];
         const bool fixed = scene.grains.fixed[i] != 0;
         grains_.inverse_mass[i] = fixed ? 0.0 : 1.0 / scene.grains.mass[i];
         grains_.inverse_inertia[i] = fixed ? 0.0 : 1.0 / scene.grains.inertia[i];
@@ -59,8 +72,6 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
     grains_.force.assign(n, Vec<D>::Zero());
     grains_.torque.assign(n, zero_spin<D>());
     grains_.reference.assign(n, Vec<D>::Zero());
-    grains_.velocity.assign(n, Vec<D>::Zero());
-    grains_.spin.assign(n, zero_spin<D>());
     grains_.dissipated.assign(n, 0.0);
     grains_.boundary_work.assign(n, 0.0);
 }
@@ -75,75 +86,128 @@ template <int D>
 void MolecularDynamics<D>::start(State<D>& state) {
     state_ = &state;
     step_ = 0;
+    started_ = false;
     state.time = 0.0;
+    for (std::size_t i = 0; i < state.size(); ++i) {
+        MdBody<D>& b = grains_.body[i];
+        b.x = state.position[i];
+        b.v = b.v_end = state.velocity[i];
+        b.w = b.w_end = state.angular_velocity[i];
+    }
     rebuild(state);
-    grains_.velocity = state.velocity;
-    grains_.spin = state.angular_velocity;
     evaluate_forces(state, /*elapsed=*/0.0);
-    gather_and_kick(state, /*kick=*/false);
+    synchronise(state);
 }
 
 template <int D>
 void MolecularDynamics<D>::advance(State<D>& state, double until) {
     state_ = &state;
     const double dt = model_.timestep;
+    const double half_skin2 = 0.25 * model_.skin * model_.skin;
     // Steps land on the grid t_k = k Δt; a step that reaches `until` up to round-off is taken.
     while (static_cast<double>(step_ + 1) * dt <= until + 1e-9 * dt) {
-        step(state);
+        update(state);
+        ++step_;
+        state.time = static_cast<double>(step_) * dt;
+        double wall_displacement2 = 0.0;
+        for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+            state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
+            wall_displacement2 = std::max(wall_displacement2,
+                                          (state.wall_point[w] - wall_reference_[w]).squaredNorm());
+        }
+        if (max_displacement2_ > half_skin2 || wall_displacement2 > half_skin2) {
+            rebuild(state);
+        }
+        evaluate_forces(state, dt);
         if (step_ % progress_interval == 0) {
             this->report_progress(state.time);
         }
     }
+    synchronise(state);
 }
 
 template <int D>
-void MolecularDynamics<D>::step(State<D>& state) {
-    kick_and_drift(state);
-    ++step_;
-    state.time = static_cast<double>(step_) * model_.timestep;
-    double wall_displacement2 = 0.0;
-    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-        state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
-        wall_displacement2 =
-            std::max(wall_displacement2, (state.wall_point[w] - wall_reference_[w]).squaredNorm());
-    }
-    const double half_skin2 = 0.25 * model_.skin * model_.skin;
-    if (max_displacement2_ > half_skin2 || wall_displacement2 > half_skin2) {
-        rebuild(state);
-    }
-    evaluate_forces(state, model_.timestep);
-    gather_and_kick(state, /*kick=*/true);
-}
-
-template <int D>
-void MolecularDynamics<D>::kick_and_drift(State<D>& state) {
+void MolecularDynamics<D>::update(State<D>& state) {
     const double dt = model_.timestep;
-    const std::size_t n = state.size();
+    // Velocity Verlet: a half kick after the first evaluation, then the two half kicks between
+    // two evaluations fused into one.
+    const double kick = started_ ? dt : 0.5 * dt;
+    started_ = true;
+    const std::size_t n = grains_.body.size();
     double max2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max2) if (n >= parallel_threshold)
+    std::size_t bad = n;
+#pragma omp parallel for schedule(static) reduction(max                                            \
+                                                    : max2)                                        \
+    reduction(min                                                                                  \
+              : bad) if (n >= parallel_threshold)
     for (std::size_t i = 0; i < n; ++i) {
-        if (grains_.inverse_mass[i] > 0.0) {
-            state.velocity[i] += (0.5 * dt * grains_.inverse_mass[i]) * grains_.force[i];
-            state.angular_velocity[i] +=
-                (0.5 * dt * grains_.inverse_inertia[i]) * grains_.torque[i];
+        MdBody<D>& b = grains_.body[i];
+        const double inverse_mass = grains_.inverse_mass[i];
+        if (inverse_mass > 0.0) {
+            Vec<D> force;
+            Spin<D> torque;
+            total_force(i, force, torque);
+            grains_.force[i] = force; // the total, for the divergence message
+            const double inverse_inertia = grains_.inverse_inertia[i];
+            b.v += (kick * inverse_mass) * force;
+            b.w += (kick * inverse_inertia) * torque;
+            b.v_end = b.v + (0.5 * dt * inverse_mass) * force;
+            b.w_end = b.w + (0.5 * dt * inverse_inertia) * torque;
+            // More than a diameter in one step, or anything not finite, is a divergence.
+            const double d = 2.0 * b.radius;
+            if (!finite<D>(force) || !finite_spin(b.w) || !((b.v * dt).squaredNorm() <= d * d)) {
+                bad = std::min(bad, i);
+            }
         }
-        // The contacts see v_{k+1/2} + F_k Δt/2m, an O(Δt²) estimate of v_{k+1}.
-        grains_.velocity[i] =
-            state.velocity[i] + (0.5 * dt * grains_.inverse_mass[i]) * grains_.force[i];
-        grains_.spin[i] =
-            state.angular_velocity[i] + (0.5 * dt * grains_.inverse_inertia[i]) * grains_.torque[i];
-        state.position[i] += dt * state.velocity[i];
-        state.orientation[i] = rotated(state.orientation[i], state.angular_velocity[i], dt);
-        max2 = std::max(max2, (state.position[i] - grains_.reference[i]).squaredNorm());
+        b.x += dt * b.v;
+        state.orientation[i] = rotated(state.orientation[i], b.w, dt);
+        max2 = std::max(max2, (b.x - grains_.reference[i]).squaredNorm());
     }
     max_displacement2_ = max2;
+    if (bad < n) {
+        check_divergence(state, bad);
+    }
+}
+
+template <int D>
+void MolecularDynamics<D>::check_divergence(const State<D>& state, std::size_t i) const {
+    const MdBody<D>& b = grains_.body[i];
+    const Vec<D>& force = grains_.force[i];
+    throw RunFailure("md diverged at step " + std::to_string(step_ + 1) +
+                     " (t = " + g(state.time + model_.timestep) + "): grain " + std::to_string(i) +
+                     (finite<D>(force)
+                          ? " would move by " + g(b.v.norm() * model_.timestep / (2 * b.radius)) +
+                                " diameters in one step (|F| = " + g(force.norm()) + ")"
+                          : " has a non-finite force") +
+                     "; the time step may be too large or the grains too soft");
+}
+
+template <int D>
+void MolecularDynamics<D>::synchronise(State<D>& state) const {
+    const double half = 0.5 * model_.timestep;
+    for (std::size_t i = 0; i < grains_.body.size(); ++i) {
+        const MdBody<D>& b = grains_.body[i];
+        state.position[i] = b.x;
+        if (started_) {
+            Vec<D> force;
+            Spin<D> torque;
+            total_force(i, force, torque);
+            state.velocity[i] = b.v + (half * grains_.inverse_mass[i]) * force;
+            state.angular_velocity[i] = b.w + (half * grains_.inverse_inertia[i]) * torque;
+        } else {
+            state.velocity[i] = b.v;
+            state.angular_velocity[i] = b.w;
+        }
+    }
 }
 
 template <int D>
 void MolecularDynamics<D>::rebuild(State<D>& state) {
     const std::size_t n = state.size();
     for (std::size_t i = 0; i < n; ++i) {
+        state.position[i] = grains_.body[i].x;
         scene_.box.wrap(state.position[i], state.image[i]);
+        grains_.body[i].x = state.position[i];
     }
     search_.rebuild(scene_.box, state.position, scene_.grains.diameter, model_.skin);
     search_.find_wall_candidates(scene_.walls, state.wall_point, state.position,
@@ -156,6 +220,7 @@ void MolecularDynamics<D>::rebuild(State<D>& state) {
         [&fixed](const WallCandidate& w) { return !fixed[w.grain]; });
     network_.update(keys_);
     network_.carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
+    network_.carry(contacts_.torque_j, zero_spin<D>());
     set_contact_parameters(state);
     grains_.reference = state.position;
     wall_reference_ = state.wall_point;
@@ -191,45 +256,48 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
             }
         }
     }
-    c.body.resize(m);
-    c.offset.resize(m);
-    c.damping.resize(m);
-    c.normal_stiffness.resize(m);
-    c.tangential_stiffness.resize(m);
-    c.cohesion.resize(m);
-    c.torque_j.assign(m, zero_spin<D>());
-    c.overlap.assign(m, 0.0);
-    c.elastic_energy.assign(m, 0.0);
-
+    for (int code = 0; code < MdContacts<D>::shift_codes; ++code) {
+        ImageCount<D> s;
+        for (int a = 0, rest = code; a < D; ++a, rest /= 3) {
+            s[a] = rest % 3 - 1;
+        }
+        c.offset[code] = scene_.box.offset(s);
+    }
     const MdModel<D>& md = model_;
+    const bool hertz = md.law == NormalLaw::hertz;
+    c.body.resize(m);
+    c.shift.resize(m);
+    c.damping.resize(m);
+    c.normal_stiffness.resize(hertz ? m : 0);
+    c.tangential_stiffness.resize(hertz ? m : 0);
+    c.cohesion.resize(md.cohesion > 0.0 ? m : 0);
+
     const auto& d = scene_.grains.diameter;
     for (std::size_t k = 0; k < m; ++k) {
         const ContactKey& key = keys[k];
         const std::uint32_t i = key.i, j = key.j;
         c.body[k] = j;
         const bool wall = j >= n;
-        const double ri = grains_.radius[i];
+        const double ri = grains_.body[i].radius;
         double inverse_mass_sum = grains_.inverse_mass[i];
         double r_star, d_star;
         hertz_mindlin::Material other = md.grain_material;
         if (wall) {
-            c.offset[k].setZero();
+            c.shift[k] = shift_code<D>(ImageCount<D>::Zero());
             r_star = ri;
             d_star = 2.0 * d[i];
             if (!md.wall_material.empty()) {
                 other = md.wall_material[j - n];
             }
         } else {
-            c.offset[k] = scene_.box.offset(contact_shift<D>(key, state.image));
-            const double rj = grains_.radius[j];
+            c.shift[k] = shift_code<D>(contact_shift<D>(key, state.image));
+            const double rj = grains_.body[j].radius;
             inverse_mass_sum += grains_.inverse_mass[j];
             r_star = ri * rj / (ri + rj);
             d_star = 2.0 * d[i] * d[j] / (d[i] + d[j]);
         }
         const double m_star = 1.0 / inverse_mass_sum; // a fixed body has 1/m = 0
-        if (md.law == NormalLaw::linear) {
-            c.normal_stiffness[k] = md.kn;
-            c.tangential_stiffness[k] = md.kt;
+        if (!hertz) {
             c.damping[k] = md.damping_ratio * 2.0 * std::sqrt(m_star * md.kn);
         } else {
             const hertz_mindlin::PairStiffness s =
@@ -238,14 +306,16 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
             c.tangential_stiffness[k] = s.tangential;
             c.damping[k] = md.hertz_damping * std::sqrt(m_star * s.normal);
         }
-        c.cohesion[k] = md.cohesion * std::sqrt(d_star);
+        if (md.cohesion > 0.0) {
+            c.cohesion[k] = md.cohesion * std::sqrt(d_star);
+        }
     }
 }
 
 template <int D>
 void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed) {
     const std::size_t n = state.size();
-    const MdStepContext ctx{model_.timestep, elapsed, model_.friction};
+    const MdStepContext ctx{model_.timestep, elapsed, model_.friction, model_.kn, model_.kt};
     auto run = [&]<NormalLaw Law, bool Cohesive>() {
 #pragma omp parallel for schedule(static) if (n >= parallel_threshold)
         for (std::size_t i = 0; i < n; ++i) {
@@ -264,70 +334,74 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
 }
 
 template <int D>
-void MolecularDynamics<D>::gather_and_kick(State<D>& state, bool kick) {
-    const std::size_t n = state.size();
-    const double dt = model_.timestep;
+void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const {
+    // Grain i's own share, summed by the contact loop, then the shares of the contacts where it
+    // is the second body, in ascending contact order.
+    force = grains_.force[i];
+    torque = grains_.torque[i];
     const std::span<const Vec<D>> f = network_.force();
-    std::size_t bad = n;
-#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= parallel_threshold)
-    for (std::size_t i = 0; i < n; ++i) {
-        Vec<D> force = grains_.force[i];
-        Spin<D> torque = grains_.torque[i];
-        for (std::uint32_t k = contacts_.j_first[i]; k < contacts_.j_first[i + 1]; ++k) {
-            const std::uint32_t c = contacts_.j_contacts[k];
-            force += f[c];
-            torque += contacts_.torque_j[c];
-        }
-        grains_.force[i] = force;
-        grains_.torque[i] = torque;
-        const double inverse_mass = grains_.inverse_mass[i];
-        if (inverse_mass == 0.0) {
-            continue;
-        }
-        // The velocity of the next drift: v_{k+1/2} + F Δt/m inside a step, v_0 + F Δt/2m at
-        // the start. More than a diameter per step, or anything not finite, is a divergence.
-        const Vec<D> next = state.velocity[i] + (kick ? dt : 0.5 * dt) * inverse_mass * force;
-        const double d = 2.0 * grains_.radius[i];
-        if (!finite<D>(force) || !finite(squared_norm(torque)) ||
-            !((next * dt).squaredNorm() <= d * d)) {
-            bad = std::min(bad, i);
-        }
-        if (kick) {
-            state.velocity[i] += (0.5 * dt * inverse_mass) * force;
-            state.angular_velocity[i] += (0.5 * dt * grains_.inverse_inertia[i]) * torque;
-        }
-    }
-    if (bad < n) {
-        // The kick has been applied (or not, at the start): half a step of F remains either way.
-        const Vec<D> next =
-            state.velocity[bad] + 0.5 * dt * grains_.inverse_mass[bad] * grains_.force[bad];
-        throw RunFailure(
-            "md diverged at step " + std::to_string(step_) + " (t = " + g(state.time) +
-            "): grain " + std::to_string(bad) +
-            (finite<D>(grains_.force[bad])
-                 ? " would move by " + g(next.norm() * dt / (2 * grains_.radius[bad])) +
-                       " diameters in one step (|F| = " + g(grains_.force[bad].norm()) + ")"
-                 : " has a non-finite force") +
-            "; the time step may be too large or the grains too soft");
+    for (std::uint32_t k = contacts_.j_first[i]; k < contacts_.j_first[i + 1]; ++k) {
+        const std::uint32_t c = contacts_.j_contacts[k];
+        force += f[c];
+        torque += contacts_.torque_j[c];
     }
 }
 
 template <int D>
-void MolecularDynamics<D>::series_values(std::span<double> out) const {
-    double elastic = 0.0, dissipated = 0.0, work = 0.0;
-    std::size_t touching = 0, sliding = 0;
+double MolecularDynamics<D>::elastic_energy(const State<D>& state) const {
+    // Σ over touching contacts of K_N h²/2 or (2/5) k h^{5/2}, − (2/3) γ √d* h^{3/2}, and
+    // ‖F_T‖²/2k_t, at the configuration of the last evaluation (the current one).
+    const std::size_t n = grains_.body.size();
+    const std::span<const ContactKey> keys = network_.keys();
     const std::span<const ContactStatus> status = network_.status();
-    for (std::size_t c = 0; c < status.size(); ++c) {
-        elastic += contacts_.elastic_energy[c];
-        touching += status[c] != ContactStatus::open;
-        sliding += status[c] == ContactStatus::sliding;
+    const std::span<const Vec<D>> history = network_.tangential_history();
+    double energy = 0.0;
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+        if (status[c] == ContactStatus::open) {
+            continue;
+        }
+        const MdBody<D>& bi = grains_.body[keys[c].i];
+        double h;
+        if (keys[c].j < n) {
+            const MdBody<D>& bj = grains_.body[keys[c].j];
+            h = bi.radius + bj.radius - (bj.x + contacts_.offset[contacts_.shift[c]] - bi.x).norm();
+        } else {
+            const std::size_t w = keys[c].j - n;
+            h = bi.radius - (bi.x - state.wall_point[w]).dot(scene_.walls[w].normal);
+        }
+        double kt;
+        if (model_.law == NormalLaw::linear) {
+            energy += 0.5 * model_.kn * h * h;
+            kt = model_.kt;
+        } else {
+            energy += 0.4 * contacts_.normal_stiffness[c] * h * h * std::sqrt(h);
+            kt = contacts_.tangential_stiffness[c] * std::sqrt(h);
+        }
+        if (model_.cohesion > 0.0) {
+            energy -= 2.0 / 3.0 * contacts_.cohesion[c] * h * std::sqrt(h);
+        }
+        if (kt > 0.0) {
+            energy += 0.5 * history[c].squaredNorm() / kt;
+        }
+    }
+    return energy;
+}
+
+template <int D>
+void MolecularDynamics<D>::series_values(std::span<double> out) const {
+    double dissipated = 0.0, work = 0.0;
+    std::size_t touching = 0, sliding = 0;
+    for (const ContactStatus s : network_.status()) {
+        touching += s != ContactStatus::open;
+        sliding += s == ContactStatus::sliding;
     }
     for (std::size_t i = 0; i < grains_.dissipated.size(); ++i) {
         dissipated += grains_.dissipated[i];
         work += grains_.boundary_work[i];
     }
-    double mechanical = 0.0;
+    double elastic = 0.0, mechanical = 0.0;
     if (state_ != nullptr) {
+        elastic = elastic_energy(*state_);
         std::vector<double> common(common_series_names<D>().size());
         common_series_values<D>(scene_, *state_, common);
         mechanical = common[0] + common[3]; // kinetic + gravitational
@@ -345,6 +419,7 @@ void MolecularDynamics<D>::series_values(std::span<double> out) const {
 template <int D>
 void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) const {
     out.clear();
+    const std::size_t n = grains_.body.size();
     const std::span<const ContactKey> keys = network_.keys();
     const std::span<const ContactStatus> status = network_.status();
     const std::span<const Vec<D>> force = network_.force();
@@ -352,9 +427,10 @@ void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out
         if (status[c] == ContactStatus::open) {
             continue;
         }
-        out.i.push_back(keys[c].i);
-        out.j.push_back(keys[c].j);
-        const ImageCount<D> s = contact_shift<D>(keys[c], state.image);
+        const ContactKey& key = keys[c];
+        out.i.push_back(key.i);
+        out.j.push_back(key.j);
+        const ImageCount<D> s = contact_shift<D>(key, state.image);
         std::array<std::int32_t, D> shift{};
         for (int a = 0; a < D; ++a) {
             shift[a] = s[a];
@@ -362,7 +438,17 @@ void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out
         out.shift.push_back(shift);
         out.normal.push_back(contacts_.normal[c]);
         out.force.push_back(force[c]);
-        out.gap.push_back(-contacts_.overlap[c]);
+        const MdBody<D>& bi = grains_.body[key.i];
+        double gap;
+        if (key.j < n) {
+            const MdBody<D>& bj = grains_.body[key.j];
+            gap =
+                (bj.x + contacts_.offset[contacts_.shift[c]] - bi.x).norm() - bi.radius - bj.radius;
+        } else {
+            const std::size_t w = key.j - n;
+            gap = (bi.x - state.wall_point[w]).dot(scene_.walls[w].normal) - bi.radius;
+        }
+        out.gap.push_back(gap);
         out.status.push_back(static_cast<std::uint8_t>(status[c]));
     }
 }

@@ -1,12 +1,17 @@
 #pragma once
 // md: soft-contact molecular dynamics (DEM), `--method md` (PHYSICS.md §2, docs/theory/md.md).
 //
-// Integration: velocity Verlet for translation and rotation (kick–drift–force–kick),
-//     v ← v + F/m Δt/2,  ω ← ω + τ/I Δt/2,  x ← x + v Δt,  q ← exp(ω Δt/2) ⊗ q,
-//     F, τ ← contacts at (x, v at the half step),  v ← v + F/m Δt/2,  ω ← ω + τ/I Δt/2,
-// second order and symplectic for the conservative part. The velocities the contacts see are
-// those of the half step, as in LAMMPS. Spheres have isotropic inertia: no gyroscopic term.
-// Fixed grains move with their imposed velocity; walls with theirs.
+// Integration: velocity Verlet for translation and rotation, run as its leapfrog form — the two
+// half kicks between two force evaluations fused into one —
+//     F_k, τ_k ← contacts(x_k, v_{k−1/2}, v̂_k)
+//     v_{k+1/2} = v_{k−1/2} + F_k Δt/m,  ω alike,  x_{k+1} = x_k + v_{k+1/2} Δt,
+//     q ← exp(ω Δt/2) ⊗ q,  v̂_{k+1} = v_{k+1/2} + F_k Δt/2m,
+// second order and symplectic for the conservative part. The state handed back at an output
+// instant carries the synchronous velocities v_k = v_{k−1/2} + F_k Δt/2m; the half-step ones
+// stay inside the method, so output instants do not change the trajectory's bits. The contacts'
+// dashpots see v̂_k (an O(Δt²) estimate of v_k), their springs the half-step velocities (the
+// actual displacement). Spheres have isotropic inertia: no gyroscopic term. Fixed grains move
+// with their imposed velocity; walls with theirs.
 //
 // Contacts: the neighbour search lists the pairs within a Verlet skin s (md.skin); they are the
 // edges of the contact network, rebuilt when a grain (or a wall) has moved by more than s/2 since
@@ -52,9 +57,11 @@ class MolecularDynamics final : public Method<D> {
     void rebuild(State<D>& state);
     void set_contact_parameters(const State<D>& state);
     void evaluate_forces(const State<D>& state, double elapsed);
-    void kick_and_drift(State<D>& state);
-    void gather_and_kick(State<D>& state, bool kick);
-    void step(State<D>& state);
+    void total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const;
+    void update(State<D>& state);
+    void check_divergence(const State<D>& state, std::size_t bad) const;
+    void synchronise(State<D>& state) const;
+    double elastic_energy(const State<D>& state) const;
 
     const Scene<D>& scene_;
     MdModel<D> model_;
@@ -67,6 +74,7 @@ class MolecularDynamics final : public Method<D> {
     const State<D>* state_ = nullptr;    // the state of the last advance, for series_values
     std::uint64_t step_ = 0;
     std::uint64_t rebuilds_ = 0;
+    bool started_ = false;           // false until the first kick (a half kick)
     double max_displacement2_ = 0.0; // of a grain since the last rebuild (squared)
 };
 
