@@ -34,6 +34,7 @@
 // nothing (most candidates of a Verlet list are such pairs).
 #include "core/contact_network.hpp"
 #include "core/scene.hpp"
+#include "core/verlet_list.hpp"
 #include "laws/coulomb.hpp"
 #include "laws/tangential_history.hpp"
 
@@ -67,22 +68,14 @@ struct MdGrains {
     std::vector<double> inverse_inertia; // 0 for fixed grains
     std::vector<Vec<D>> force;           // total force of the last evaluation
     std::vector<Spin<D>> torque;         // total torque of the last evaluation
-    std::vector<Vec<D>> reference;       // position at the last neighbour rebuild
     std::vector<double> dissipated;      // energy dissipated by grain i's contacts, cumulated
     std::vector<double> boundary_work;   // work of the boundary on grain i's contacts, cumulated
 };
 
-// Per-contact arrays of md, in the network's order (contact c of grain i in [first[i], first[i+1]).
+// Per-contact arrays of md, in the order of the Verlet list (core/verlet_list.hpp), which also
+// holds the indices (first, body, shift…).
 template <int D>
 struct MdContacts {
-    static constexpr int shift_codes = D == 2 ? 9 : 27;
-
-    std::vector<std::uint32_t> first;         // (n + 1)
-    std::vector<std::uint32_t> j_first;       // (n + 1) transposed index: grain-grain contacts of j
-    std::vector<std::uint32_t> j_contacts;    // (grain–grain contacts) contact indices, ascending
-    std::vector<std::uint32_t> body;          // (m) j: grain, or n + w
-    std::vector<std::uint8_t> shift;          // (m) code Σ (s_a + 1) 3^a of the raw periodic shift
-    std::array<Vec<D>, shift_codes> offset{}; // s ⊙ L for each code, fixed between rebuilds
     std::vector<double> damping;              // (m) α_c
     std::vector<double> normal_stiffness;     // (m) Hertz k_c (unused by the linear law)
     std::vector<double> tangential_stiffness; // (m) Mindlin k_t,c (unused by the linear law)
@@ -103,7 +96,8 @@ struct MdStepContext {
 template <int D, NormalLaw Law, bool Cohesive>
 inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const State<D>& state,
                               const MdStepContext& ctx, MdGrains<D>& grains,
-                              MdContacts<D>& contacts, ContactNetwork<D>& network) {
+                              MdContacts<D>& contacts, VerletList<D>& list) {
+    ContactNetwork<D>& network = list.network();
     const std::size_t n = grains.body.size();
     const MdBody<D>& bi = grains.body[i];
     const double inverse_mass = grains.inverse_mass[i];
@@ -116,8 +110,8 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
     std::span<Vec<D>> history = network.tangential_history();
     std::span<ContactStatus> status = network.status();
 
-    for (std::uint32_t c = contacts.first[i]; c < contacts.first[i + 1]; ++c) {
-        const std::uint32_t j = contacts.body[c];
+    for (std::uint32_t c = list.first[i]; c < list.first[i + 1]; ++c) {
+        const std::uint32_t j = list.body[c];
         const bool wall = j >= n;
         Vec<D> nrm;
         double h;
@@ -125,7 +119,7 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
         Vec<D> vj, vj_end;
         if (!wall) {
             bj = &grains.body[j];
-            const Vec<D> l = bj->x + contacts.offset[contacts.shift[c]] - bi.x;
+            const Vec<D> l = bj->x + list.offset[list.shift[c]] - bi.x;
             const double reach = bi.radius + bj->radius;
             const double l2 = l.squaredNorm();
             if (l2 >= reach * reach) {

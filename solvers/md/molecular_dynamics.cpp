@@ -36,22 +36,11 @@ bool finite_spin(const Vec<3>& w) {
     return w.allFinite();
 }
 
-// Code of a raw periodic shift s ∈ {−1, 0, 1}^D: Σ (s_a + 1) 3^a.
-template <int D>
-std::uint8_t shift_code(const ImageCount<D>& s) {
-    int code = 0;
-    for (int a = D - 1; a >= 0; --a) {
-        code = 3 * code + (s[a] + 1);
-    }
-    return static_cast<std::uint8_t>(code);
-}
-
 } // namespace
 
 template <int D>
 MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
-    : scene_(scene), model_(make_md_model(scene)),
-      network_(scene.grain_count(), scene.wall_count()) {
+    : scene_(scene), model_(make_md_model(scene)), list_(scene, model_.skin) {
     if (!scene.md.allow_initial_overlap && scene.grain_count() > 0) {
         const InitialOverlaps overlaps = find_initial_overlaps(scene);
         if (overlaps.count > 0) {
@@ -71,7 +60,6 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
     }
     grains_.force.assign(n, Vec<D>::Zero());
     grains_.torque.assign(n, zero_spin<D>());
-    grains_.reference.assign(n, Vec<D>::Zero());
     grains_.dissipated.assign(n, 0.0);
     grains_.boundary_work.assign(n, 0.0);
 }
@@ -103,19 +91,15 @@ template <int D>
 void MolecularDynamics<D>::advance(State<D>& state, double until) {
     state_ = &state;
     const double dt = model_.timestep;
-    const double half_skin2 = 0.25 * model_.skin * model_.skin;
     // Steps land on the grid t_k = k Δt; a step that reaches `until` up to round-off is taken.
     while (static_cast<double>(step_ + 1) * dt <= until + 1e-9 * dt) {
         update(state);
         ++step_;
         state.time = static_cast<double>(step_) * dt;
-        double wall_displacement2 = 0.0;
         for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
             state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
-            wall_displacement2 = std::max(wall_displacement2,
-                                          (state.wall_point[w] - wall_reference_[w]).squaredNorm());
         }
-        if (max_displacement2_ > half_skin2 || wall_displacement2 > half_skin2) {
+        if (list_.stale(max_displacement2_, state)) {
             rebuild(state);
         }
         evaluate_forces(state, dt);
@@ -161,7 +145,7 @@ void MolecularDynamics<D>::update(State<D>& state) {
         }
         b.x += dt * b.v;
         state.orientation[i] = rotated(state.orientation[i], b.w, dt);
-        max2 = std::max(max2, (b.x - grains_.reference[i]).squaredNorm());
+        max2 = std::max(max2, (b.x - list_.reference()[i]).squaredNorm());
     }
     max_displacement2_ = max2;
     if (bad < n) {
@@ -204,69 +188,28 @@ void MolecularDynamics<D>::synchronise(State<D>& state) const {
 template <int D>
 void MolecularDynamics<D>::rebuild(State<D>& state) {
     const std::size_t n = state.size();
+    positions_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        state.position[i] = grains_.body[i].x;
-        scene_.box.wrap(state.position[i], state.image[i]);
-        grains_.body[i].x = state.position[i];
+        positions_[i] = grains_.body[i].x;
     }
-    search_.rebuild(scene_.box, state.position, scene_.grains.diameter, model_.skin);
-    search_.find_wall_candidates(scene_.walls, state.wall_point, state.position,
-                                 scene_.grains.diameter, model_.skin);
-    const std::vector<std::uint8_t>& fixed = scene_.grains.fixed;
-    contact_keys_from_candidates<D>(
-        search_.pairs(), search_.wall_candidates(), std::span<const ImageCount<D>>(state.image),
-        scene_.walls.size(), keys_,
-        [&fixed](const CandidatePair& p) { return !(fixed[p.i] && fixed[p.j]); },
-        [&fixed](const WallCandidate& w) { return !fixed[w.grain]; });
-    network_.update(keys_);
-    network_.carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
-    network_.carry(contacts_.torque_j, zero_spin<D>());
+    list_.rebuild(positions_, state);
+    for (std::size_t i = 0; i < n; ++i) {
+        grains_.body[i].x = positions_[i];
+    }
+    list_.network().carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
+    list_.network().carry(contacts_.torque_j, zero_spin<D>());
     set_contact_parameters(state);
-    grains_.reference = state.position;
-    wall_reference_ = state.wall_point;
     max_displacement2_ = 0.0;
-    ++rebuilds_;
 }
 
 template <int D>
 void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
     const std::size_t n = state.size();
-    const std::span<const ContactKey> keys = network_.keys();
+    const std::span<const ContactKey> keys = list_.network().keys();
     const std::size_t m = keys.size();
     MdContacts<D>& c = contacts_;
-    c.first.assign(n + 1, 0);
-    c.j_first.assign(n + 1, 0);
-    for (const ContactKey& k : keys) {
-        ++c.first[k.i + 1];
-        if (k.j < n) {
-            ++c.j_first[k.j + 1];
-        }
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-        c.first[i + 1] += c.first[i];
-        c.j_first[i + 1] += c.j_first[i];
-    }
-    c.j_contacts.resize(c.j_first[n]);
-    {
-        std::vector<std::uint32_t>& cursor = c.body; // reused as scratch before being filled
-        cursor.assign(c.j_first.begin(), c.j_first.end() - 1);
-        for (std::size_t k = 0; k < m; ++k) {
-            if (keys[k].j < n) {
-                c.j_contacts[cursor[keys[k].j]++] = static_cast<std::uint32_t>(k);
-            }
-        }
-    }
-    for (int code = 0; code < MdContacts<D>::shift_codes; ++code) {
-        ImageCount<D> s;
-        for (int a = 0, rest = code; a < D; ++a, rest /= 3) {
-            s[a] = rest % 3 - 1;
-        }
-        c.offset[code] = scene_.box.offset(s);
-    }
     const MdModel<D>& md = model_;
     const bool hertz = md.law == NormalLaw::hertz;
-    c.body.resize(m);
-    c.shift.resize(m);
     c.damping.resize(m);
     c.normal_stiffness.resize(hertz ? m : 0);
     c.tangential_stiffness.resize(hertz ? m : 0);
@@ -276,21 +219,18 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
     for (std::size_t k = 0; k < m; ++k) {
         const ContactKey& key = keys[k];
         const std::uint32_t i = key.i, j = key.j;
-        c.body[k] = j;
         const bool wall = j >= n;
         const double ri = grains_.body[i].radius;
         double inverse_mass_sum = grains_.inverse_mass[i];
         double r_star, d_star;
         hertz_mindlin::Material other = md.grain_material;
         if (wall) {
-            c.shift[k] = shift_code<D>(ImageCount<D>::Zero());
             r_star = ri;
             d_star = 2.0 * d[i];
             if (!md.wall_material.empty()) {
                 other = md.wall_material[j - n];
             }
         } else {
-            c.shift[k] = shift_code<D>(contact_shift<D>(key, state.image));
             const double rj = grains_.body[j].radius;
             inverse_mass_sum += grains_.inverse_mass[j];
             r_star = ri * rj / (ri + rj);
@@ -320,7 +260,7 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
 #pragma omp parallel for schedule(static) if (n >= parallel_threshold)
         for (std::size_t i = 0; i < n; ++i) {
             contact_forces_of<D, Law, Cohesive>(static_cast<std::uint32_t>(i), scene_, state, ctx,
-                                                grains_, contacts_, network_);
+                                                grains_, contacts_, list_);
         }
     };
     const bool cohesive = model_.cohesion > 0.0;
@@ -339,9 +279,9 @@ void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin<D>& to
     // is the second body, in ascending contact order.
     force = grains_.force[i];
     torque = grains_.torque[i];
-    const std::span<const Vec<D>> f = network_.force();
-    for (std::uint32_t k = contacts_.j_first[i]; k < contacts_.j_first[i + 1]; ++k) {
-        const std::uint32_t c = contacts_.j_contacts[k];
+    const std::span<const Vec<D>> f = list_.network().force();
+    for (std::uint32_t k = list_.j_first[i]; k < list_.j_first[i + 1]; ++k) {
+        const std::uint32_t c = list_.j_contacts[k];
         force += f[c];
         torque += contacts_.torque_j[c];
     }
@@ -352,9 +292,9 @@ double MolecularDynamics<D>::elastic_energy(const State<D>& state) const {
     // Σ over touching contacts of K_N h²/2 or (2/5) k h^{5/2}, − (2/3) γ √d* h^{3/2}, and
     // ‖F_T‖²/2k_t, at the configuration of the last evaluation (the current one).
     const std::size_t n = grains_.body.size();
-    const std::span<const ContactKey> keys = network_.keys();
-    const std::span<const ContactStatus> status = network_.status();
-    const std::span<const Vec<D>> history = network_.tangential_history();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const std::span<const ContactStatus> status = list_.network().status();
+    const std::span<const Vec<D>> history = list_.network().tangential_history();
     double energy = 0.0;
     for (std::size_t c = 0; c < keys.size(); ++c) {
         if (status[c] == ContactStatus::open) {
@@ -364,7 +304,7 @@ double MolecularDynamics<D>::elastic_energy(const State<D>& state) const {
         double h;
         if (keys[c].j < n) {
             const MdBody<D>& bj = grains_.body[keys[c].j];
-            h = bi.radius + bj.radius - (bj.x + contacts_.offset[contacts_.shift[c]] - bi.x).norm();
+            h = bi.radius + bj.radius - (bj.x + list_.offset[list_.shift[c]] - bi.x).norm();
         } else {
             const std::size_t w = keys[c].j - n;
             h = bi.radius - (bi.x - state.wall_point[w]).dot(scene_.walls[w].normal);
@@ -391,7 +331,7 @@ template <int D>
 void MolecularDynamics<D>::series_values(std::span<double> out) const {
     double dissipated = 0.0, work = 0.0;
     std::size_t touching = 0, sliding = 0;
-    for (const ContactStatus s : network_.status()) {
+    for (const ContactStatus s : list_.network().status()) {
         touching += s != ContactStatus::open;
         sliding += s == ContactStatus::sliding;
     }
@@ -412,7 +352,7 @@ void MolecularDynamics<D>::series_values(std::span<double> out) const {
     out[3] = mechanical + elastic + dissipated - work;
     out[4] = static_cast<double>(touching);
     out[5] = static_cast<double>(sliding);
-    out[6] = static_cast<double>(rebuilds_);
+    out[6] = static_cast<double>(list_.rebuilds());
     out[7] = model_.timestep;
 }
 
@@ -420,9 +360,9 @@ template <int D>
 void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) const {
     out.clear();
     const std::size_t n = grains_.body.size();
-    const std::span<const ContactKey> keys = network_.keys();
-    const std::span<const ContactStatus> status = network_.status();
-    const std::span<const Vec<D>> force = network_.force();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const std::span<const ContactStatus> status = list_.network().status();
+    const std::span<const Vec<D>> force = list_.network().force();
     for (std::size_t c = 0; c < keys.size(); ++c) {
         if (status[c] == ContactStatus::open) {
             continue;
@@ -442,8 +382,7 @@ void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out
         double gap;
         if (key.j < n) {
             const MdBody<D>& bj = grains_.body[key.j];
-            gap =
-                (bj.x + contacts_.offset[contacts_.shift[c]] - bi.x).norm() - bi.radius - bj.radius;
+            gap = (bj.x + list_.offset[list_.shift[c]] - bi.x).norm() - bi.radius - bj.radius;
         } else {
             const std::size_t w = key.j - n;
             gap = (bi.x - state.wall_point[w]).dot(scene_.walls[w].normal) - bi.radius;

@@ -27,9 +27,8 @@
 // Failure: a non-finite force, or a grain that would move by more than its diameter in the next
 // step, stops the run (RunFailure naming the step, the time and the grain); the frames written
 // so far are kept.
-#include "core/contact_network.hpp"
 #include "core/method.hpp"
-#include "core/neighbour_search.hpp"
+#include "core/verlet_list.hpp"
 #include "solvers/md/md_forces.hpp"
 #include "solvers/md/md_model.hpp"
 
@@ -51,7 +50,7 @@ class MolecularDynamics final : public Method<D> {
     std::uint64_t steps() const override { return step_; }
 
     const MdModel<D>& model() const { return model_; }
-    std::uint64_t rebuilds() const { return rebuilds_; }
+    std::uint64_t rebuilds() const { return list_.rebuilds(); }
 
   private:
     void rebuild(State<D>& state);
@@ -65,15 +64,12 @@ class MolecularDynamics final : public Method<D> {
 
     const Scene<D>& scene_;
     MdModel<D> model_;
-    NeighbourSearch<D> search_;
-    ContactNetwork<D> network_;
-    std::vector<ContactKey> keys_;
+    VerletList<D> list_;
     MdGrains<D> grains_;
     MdContacts<D> contacts_;
-    std::vector<Vec<D>> wall_reference_; // wall points at the last rebuild
-    const State<D>* state_ = nullptr;    // the state of the last advance, for series_values
+    std::vector<Vec<D>> positions_;   // scratch: positions handed to the list's rebuild
+    const State<D>* state_ = nullptr; // the state of the last advance, for series_values
     std::uint64_t step_ = 0;
-    std::uint64_t rebuilds_ = 0;
     bool started_ = false;           // false until the first kick (a half kick)
     double max_displacement2_ = 0.0; // of a grain since the last rebuild (squared)
 };

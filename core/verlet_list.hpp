@@ -1,0 +1,84 @@
+#pragma once
+// The candidate contacts of a time-stepping method (md, cd): the pairs of grains, and grains
+// and walls, closer than a skin s, kept as the edges of the contact network so that each
+// contact's history survives from one list to the next (docs/contact-network.md).
+//
+// rebuild() wraps the positions into the periodic box, runs the neighbour search with margin s,
+// builds the keys (leaving out the pairs a method does not want, e.g. two fixed grains), updates
+// the network, and indexes the new list:
+//   first[i] … first[i+1]        the contacts whose first body is grain i (key order);
+//   j_first[j] … j_first[j+1]    positions in j_contacts of the grain–grain contacts whose second
+//                                body is grain j (ascending contact index): the transposed index
+//                                a per-grain gather needs;
+//   body[c], shift[c]            the second body (grain, or n + w) and the raw periodic shift as a
+//                                code Σ (s_a + 1) 3^a; offset[code] = s ⊙ L.
+// Between rebuilds, positions are not wrapped, so the shifts stay valid; a method calls
+// rebuild() again when some grain or wall has moved by more than s/2 since the last one (then no
+// pair can come closer than its contact distance unseen).
+#include "core/contact_network.hpp"
+#include "core/neighbour_search.hpp"
+#include "core/scene.hpp"
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace grains {
+
+template <int D>
+class VerletList {
+  public:
+    static constexpr int shift_codes = D == 2 ? 9 : 27;
+
+    VerletList(const Scene<D>& scene, double skin);
+
+    // Rebuilds from `position` (wrapped in place, with the image counters of `state`), the
+    // walls at state.wall_point. Pairs of two fixed grains, and fixed grains on walls, are left
+    // out: boundary bodies do not interact with each other.
+    void rebuild(std::vector<Vec<D>>& position, State<D>& state);
+
+    // True when a grain moved by more than s/2 since the last rebuild (given the largest squared
+    // displacement), or a wall did.
+    bool stale(double max_grain_displacement2, const State<D>& state) const;
+
+    double skin() const { return skin_; }
+    std::uint64_t rebuilds() const { return rebuilds_; }
+    const std::vector<Vec<D>>& reference() const { return reference_; } // positions at rebuild
+
+    ContactNetwork<D>& network() { return network_; }
+    const ContactNetwork<D>& network() const { return network_; }
+    std::size_t size() const { return body.size(); }
+
+    std::vector<std::uint32_t> first;      // (n + 1)
+    std::vector<std::uint32_t> j_first;    // (n + 1)
+    std::vector<std::uint32_t> j_contacts; // (grain–grain contacts)
+    std::vector<std::uint32_t> body;       // (m)
+    std::vector<std::uint8_t> shift;       // (m)
+    std::array<Vec<D>, shift_codes> offset{};
+
+  private:
+    const Scene<D>& scene_;
+    double skin_;
+    NeighbourSearch<D> search_;
+    ContactNetwork<D> network_;
+    std::vector<ContactKey> keys_;
+    std::vector<Vec<D>> reference_;
+    std::vector<Vec<D>> wall_reference_;
+    std::uint64_t rebuilds_ = 0;
+};
+
+// Code of a raw periodic shift s ∈ {−1, 0, 1}^D: Σ (s_a + 1) 3^a.
+template <int D>
+inline std::uint8_t shift_code(const ImageCount<D>& s) {
+    int code = 0;
+    for (int a = D - 1; a >= 0; --a) {
+        code = 3 * code + (s[a] + 1);
+    }
+    return static_cast<std::uint8_t>(code);
+}
+
+extern template class VerletList<2>;
+extern template class VerletList<3>;
+
+} // namespace grains
