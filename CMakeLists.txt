@@ -25,6 +25,9 @@ find_package(Boost 1.74 REQUIRED COMPONENTS graph)      # libboost-graph-dev
 find_package(HDF5 REQUIRED COMPONENTS C)                # libhdf5-dev
 find_package(tomlplusplus 3 REQUIRED)                   # libtomlplusplus-dev
 find_package(CLI11 2 REQUIRED)                          # libcli11-dev
+find_package(fclib 3 REQUIRED CONFIG)                   # libfclib-dev (FCLib problems, cd)
+# fclib-config.cmake ends with set(CMAKE_CXX_STANDARD ): restore the project's standard.
+set(CMAKE_CXX_STANDARD 20)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 if(GRAINS_TESTS)
   find_package(Catch2 2.13 REQUIRED)                    # catch2 (v2, single header)
@@ -84,7 +87,7 @@ grains_library(grains_laws laws)
 grains_link(grains_laws grains_core)
 
 grains_library(grains_solvers solvers)
-grains_link(grains_solvers grains_core grains_laws)
+grains_link(grains_solvers grains_core grains_laws FCLIB::fclib)
 
 grains_library(grains_problems problems)
 grains_link(grains_problems grains_solvers CLI11::CLI11)

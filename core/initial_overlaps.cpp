@@ -8,7 +8,7 @@
 namespace grains {
 
 template <int D>
-InitialOverlaps find_initial_overlaps(const Scene<D>& scene, std::size_t report) {
+InitialOverlaps find_initial_overlaps(const Scene<D>& scene, std::size_t report, double tolerance) {
     InitialOverlaps result;
     const State<D>& s = scene.initial;
     const std::vector<double>& d = scene.grains.diameter;
@@ -18,7 +18,7 @@ InitialOverlaps find_initial_overlaps(const Scene<D>& scene, std::size_t report)
     }
     const Vec<D> L = scene.box.length();
     auto note = [&](std::uint32_t i, std::uint32_t j, double h, double d_small) {
-        if (!(h > overlap_tolerance * d_small)) {
+        if (!(h > tolerance * d_small)) {
             return;
         }
         ++result.count;
@@ -75,8 +75,8 @@ std::string describe_overlaps(const Scene<D>& scene, const InitialOverlaps& over
     return text;
 }
 
-template InitialOverlaps find_initial_overlaps<2>(const Scene<2>&, std::size_t);
-template InitialOverlaps find_initial_overlaps<3>(const Scene<3>&, std::size_t);
+template InitialOverlaps find_initial_overlaps<2>(const Scene<2>&, std::size_t, double);
+template InitialOverlaps find_initial_overlaps<3>(const Scene<3>&, std::size_t, double);
 template std::string describe_overlaps<2>(const Scene<2>&, const InitialOverlaps&);
 template std::string describe_overlaps<3>(const Scene<3>&, const InitialOverlaps&);
 

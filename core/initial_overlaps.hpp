@@ -27,15 +27,17 @@ struct InitialOverlaps {
 // Relative tolerance on h / d* below which touching grains are not overlapping.
 inline constexpr double overlap_tolerance = 1e-9;
 
+// Overlaps larger than `tolerance` × the smaller diameter of the pair.
 template <int D>
-InitialOverlaps find_initial_overlaps(const Scene<D>& scene, std::size_t report = 5);
+InitialOverlaps find_initial_overlaps(const Scene<D>& scene, std::size_t report = 5,
+                                      double tolerance = overlap_tolerance);
 
 // "grains 3 and 4 overlap by 0.01 (3 pairs in all; first: …)", for error messages.
 template <int D>
 std::string describe_overlaps(const Scene<D>& scene, const InitialOverlaps& overlaps);
 
-extern template InitialOverlaps find_initial_overlaps<2>(const Scene<2>&, std::size_t);
-extern template InitialOverlaps find_initial_overlaps<3>(const Scene<3>&, std::size_t);
+extern template InitialOverlaps find_initial_overlaps<2>(const Scene<2>&, std::size_t, double);
+extern template InitialOverlaps find_initial_overlaps<3>(const Scene<3>&, std::size_t, double);
 extern template std::string describe_overlaps<2>(const Scene<2>&, const InitialOverlaps&);
 extern template std::string describe_overlaps<3>(const Scene<3>&, const InitialOverlaps&);
 

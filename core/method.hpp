@@ -47,6 +47,8 @@ class Method {
     }
     // Steps (or events) taken so far, for summaries and progress.
     virtual std::uint64_t steps() const { return 0; }
+    // What the user should know at the end of a run that completed (non-converged solves…).
+    virtual std::vector<std::string> warnings() const { return {}; }
 
     // Called by the method from time to time while advancing (cheap when unset).
     void set_progress(std::function<void(double time)> progress) {

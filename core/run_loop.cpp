@@ -96,6 +96,7 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
         }
     }
     summary.steps = method.steps();
+    summary.warnings = method.warnings();
     summary.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
     return result;

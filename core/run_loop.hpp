@@ -35,7 +35,8 @@ struct RunSummary {
     std::vector<std::string> series_names; // including "time"
     std::vector<double> last_row;          // the last series row, same order
     bool failed = false;
-    std::string failure; // the RunFailure message
+    std::string failure;               // the RunFailure message
+    std::vector<std::string> warnings; // the method's, at the end of the run
 
     // The value of a series in the last row; NaN if there is no such series.
     double last(const std::string& series) const;

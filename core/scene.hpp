@@ -27,6 +27,8 @@ struct LawParameters {
     double restitution = 1.0;    // normal restitution e_N
     double tangential_restitution = 0.0; // tangential restitution e_T (cd, ed)
     double cohesion = 0.0;               // γ of the 2D cohesion model F^C = −γ √(d* h) (md)
+    double cohesion_force = 0.0;         // F_0, attraction of rigid grains (cd)
+    double cohesion_range = 0.0;         // D_0, its range: surfaces closer than D_0 (cd)
 
     bool has_kn() const { return kn > 0.0; }
     double tangential_stiffness() const { return kt >= 0.0 ? kt : kn / 2.0; }
@@ -45,10 +47,19 @@ struct MdSettings {
 };
 
 struct CdSettings {
-    double timestep = 0.0;       // fixed step; required by cd
-    std::string solver = "nsgs"; // "nsgs" | "apgd"
-    double tolerance = 1e-10;    // on the Siconos-normalised natural-map residual
-    int max_iterations = 10000;  // per step
+    double timestep = 0.0;        // fixed step; required by cd
+    double theta = 0.5;           // θ of the position update x += Δt((1−θ)v⁻ + θ v⁺)
+    std::string solver = "nsgs";  // "nsgs" | "apgd"
+    double tolerance = 1e-10;     // on the Siconos-normalised natural-map residual
+    int max_iterations = 10000;   // per step
+    int residual_interval = 1;    // iterations between residual checks
+    double over_relaxation = 1.0; // nsgs ω
+    bool fail_on_max_iterations = false; // a step that does not converge stops the run
+    bool apgd_coulomb_correction = true; // apgd: de Saxcé term refreshed each iteration
+    double detection_distance = -1.0;    // candidate skin (length); < 0: 0.1 × mean diameter
+    double initial_overlap = 1e-3;       // accepted at t = 0, as a fraction of the smaller diameter
+    std::string fclib_dump;              // write one step's problem to this FCLib file
+    std::int64_t fclib_dump_step = -1;   // which step (≥ 1); −1: none
 };
 
 struct EdSettings {};

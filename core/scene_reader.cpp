@@ -99,6 +99,12 @@ LawParameters read_law(const toml::table* table, const std::string& path, std::s
     law.restitution = f.number("restitution", Range::closed(0.0, 1.0), 1.0);
     law.tangential_restitution = f.number("tangential_restitution", Range::closed(-1.0, 1.0), 0.0);
     law.cohesion = f.number("cohesion", Range::non_negative(), 0.0);
+    law.cohesion_force = f.number("cohesion_force", Range::non_negative(), 0.0);
+    law.cohesion_range = f.number("cohesion_range", Range::non_negative(), 0.0);
+    if ((law.cohesion_force > 0.0) != (law.cohesion_range > 0.0)) {
+        f.fail(law.cohesion_force > 0.0 ? "cohesion_force" : "cohesion_range",
+               "cohesion_force (F_0) and cohesion_range (D_0) go together");
+    }
     if (law.cohesion > 0.0 && dimension == 3) {
         f.fail("cohesion", "the cohesion model F = −γ √(d h) is a model of disks (dimension 2)");
     }
@@ -219,10 +225,25 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
     if (const toml::table* t = sub_table(top, "cd")) {
         TomlFields f(*t, "[cd]", path, text);
         scene.cd.timestep = f.number("timestep", Range::non_negative(), 0.0);
+        scene.cd.theta = f.number("theta", {0.0, 1.0, true, false}, 0.5);
         scene.cd.solver = f.choice("solver", {"nsgs", "apgd"}, std::string("nsgs"));
         scene.cd.tolerance = f.number("tolerance", Range::positive(), 1e-10);
         scene.cd.max_iterations =
             static_cast<int>(f.integer("max_iterations", 1, 1'000'000'000, 10000));
+        scene.cd.residual_interval =
+            static_cast<int>(f.integer("residual_interval", 1, 1'000'000, 1));
+        scene.cd.over_relaxation = f.number("over_relaxation", Range::open(0.0, 2.0), 1.0);
+        scene.cd.fail_on_max_iterations = f.boolean("fail_on_max_iterations", false);
+        scene.cd.apgd_coulomb_correction = f.boolean("apgd_coulomb_correction", true);
+        scene.cd.detection_distance = f.number("detection_distance", Range::positive(), -1.0);
+        scene.cd.initial_overlap = f.number("initial_overlap", Range::closed(0.0, 0.1), 1e-3);
+        scene.cd.fclib_dump = f.string("fclib_dump", std::string());
+        scene.cd.fclib_dump_step =
+            f.integer("fclib_dump_step", 1, std::numeric_limits<std::int64_t>::max(), -1);
+        if (scene.cd.fclib_dump.empty() != (scene.cd.fclib_dump_step < 0)) {
+            f.fail(scene.cd.fclib_dump.empty() ? "fclib_dump_step" : "fclib_dump",
+                   "fclib_dump and fclib_dump_step go together");
+        }
         f.finish();
     }
     if (const toml::table* t = sub_table(top, "ed")) {

@@ -1,13 +1,14 @@
 #include "solvers/registry.hpp"
 
 #include "core/errors.hpp"
+#include "solvers/cd/contact_dynamics.hpp"
 #include "solvers/free/free_flight.hpp"
 #include "solvers/md/md_model.hpp"
 #include "solvers/md/molecular_dynamics.hpp"
 
 namespace grains {
 
-std::vector<std::string> method_names() { return {"free", "md"}; }
+std::vector<std::string> method_names() { return {"free", "md", "cd"}; }
 
 std::string method_summary(const std::string& name) {
     if (name == "free") {
@@ -15,6 +16,9 @@ std::string method_summary(const std::string& name) {
     }
     if (name == "md") {
         return "soft-contact molecular dynamics (linear or Hertz–Mindlin, Coulomb, damping)";
+    }
+    if (name == "cd") {
+        return "Moreau–Jean contact dynamics of rigid grains (nsgs or apgd)";
     }
     return "";
 }
@@ -26,6 +30,9 @@ std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& 
     }
     if (name == "md") {
         return std::make_unique<MolecularDynamics<D>>(scene);
+    }
+    if (name == "cd") {
+        return std::make_unique<ContactDynamics<D>>(scene);
     }
     std::string known;
     for (const std::string& m : method_names()) {
@@ -42,6 +49,11 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
     }
     if (name == "md") {
         return describe_md_timestep<D>(scene);
+    }
+    if (name == "cd") {
+        return scene.cd.timestep > 0.0
+                   ? std::to_string(scene.cd.timestep) + " ([cd] timestep, fixed)"
+                   : std::string("cannot run: [cd] timestep is required");
     }
     return "unknown method";
 }

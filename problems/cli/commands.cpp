@@ -66,6 +66,9 @@ int run_scene(const Scene<D>& scene, const std::string& method_name,
     RunResult<D> result = run<D>(scene, *method, options);
     progress.finish();
     print_summary<D>(scene, *method, result, output, out);
+    for (const std::string& warning : result.summary.warnings) {
+        std::cerr << "grains: warning: " << warning << '\n';
+    }
     if (result.summary.failed) {
         std::cerr << "grains: run failed: " << result.summary.failure << '\n';
     }

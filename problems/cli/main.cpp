@@ -4,6 +4,7 @@
 // 2 the run failed (divergence, output error; the output file keeps what was written).
 #include "core/errors.hpp"
 #include "problems/cli/commands.hpp"
+#include "problems/cli/solve_command.hpp"
 #include "solvers/registry.hpp"
 
 #include <CLI/CLI.hpp>
@@ -47,6 +48,21 @@ int main(int argc, char** argv) {
     demo_app->add_option("--out,-o", demo.directory, "directory for the output files");
     demo_app->add_flag("--quiet,-q", demo.quiet, "no progress line");
 
+    SolveCommand solve;
+    CLI::App* solve_app = app.add_subcommand(
+        "solve", "solve an FCLib frictional contact problem with one of cd's solvers");
+    solve_app->add_option("problem", solve.problem, "FCLib file (HDF5)")->required();
+    solve_app->add_option("--solver", solve.solver, "nsgs or apgd")
+        ->check(CLI::IsMember({"nsgs", "apgd"}));
+    solve_app->add_option("--tolerance", solve.tolerance, "on the normalised natural-map residual")
+        ->check(CLI::PositiveNumber);
+    solve_app->add_option("--max-iterations", solve.max_iterations, "sweeps or iterations")
+        ->check(CLI::PositiveNumber);
+    solve_app->add_option("--over-relaxation", solve.over_relaxation, "nsgs: ω in (0, 2)")
+        ->check(CLI::Range(0.0, 2.0));
+    solve_app->add_option("--history", solve.history,
+                          "write the residual after every iteration to this CSV file");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -63,9 +79,15 @@ int main(int argc, char** argv) {
         if (*check_app) {
             return check_command(check_scene, check_overrides, std::cout);
         }
+        if (*solve_app) {
+            return solve_command(solve, std::cout);
+        }
         return demo_command(demo, std::cout);
     } catch (const SceneError& e) {
         std::cerr << e.what() << '\n';
+        return 1;
+    } catch (const std::invalid_argument& e) {
+        std::cerr << "grains: " << e.what() << '\n';
         return 1;
     } catch (const std::exception& e) {
         std::cerr << "grains: " << e.what() << '\n';

@@ -1,0 +1,413 @@
+#include "solvers/cd/contact_dynamics.hpp"
+
+#include "core/contact_components.hpp"
+#include "core/errors.hpp"
+#include "core/initial_overlaps.hpp"
+#include "solvers/cd/problem_export.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace grains {
+
+namespace {
+
+constexpr std::uint64_t progress_interval = 256;
+
+std::string g(double x) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.6g", x);
+    return buffer;
+}
+
+} // namespace
+
+template <int D>
+ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
+    : scene_(scene), dt_(scene.cd.timestep), theta_(scene.cd.theta),
+      list_(
+          scene, scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : 0.1 * [&scene] {
+              double sum = 0.0;
+              for (double d : scene.grains.diameter) {
+                  sum += d;
+              }
+              return scene.grain_count() ? sum / scene.grain_count() : 1.0;
+          }()) {
+    if (!(dt_ > 0.0)) {
+        throw SceneError("cd: [cd] timestep is required (a fixed step > 0)");
+    }
+    if (scene.grain_count() > 0) {
+        // Rigid grains cannot start interpenetrating; the small overlaps a cd run itself leaves
+        // (its constraints act on velocities, not positions) are accepted, so that a settled
+        // state can be run again.
+        const InitialOverlaps overlaps =
+            find_initial_overlaps(scene, 5, std::max(scene.cd.initial_overlap, overlap_tolerance));
+        if (overlaps.count > 0) {
+            throw SceneError("cd: " + describe_overlaps(scene, overlaps) +
+                             "; rigid grains cannot start interpenetrating (above " +
+                             g(scene.cd.initial_overlap) +
+                             " of the smaller diameter: [cd] initial_overlap)");
+        }
+    }
+    settings_.kind = scene.cd.solver == "apgd" ? cd::SolverKind::apgd : cd::SolverKind::nsgs;
+    settings_.tolerance = scene.cd.tolerance;
+    settings_.max_iterations = scene.cd.max_iterations;
+    settings_.residual_interval = scene.cd.residual_interval;
+    settings_.over_relaxation = scene.cd.over_relaxation;
+    settings_.coulomb_correction = scene.cd.apgd_coulomb_correction;
+    cohesion_percussion_ = scene.law.cohesion_force * dt_;
+    cohesion_range_ = scene.law.cohesion_range;
+    const LawParameters& law = scene.law;
+    if (law.has_kn() || law.youngs_modulus > 0.0) {
+        ignored_.push_back("[law] stiffness (kn, kt, youngs_modulus): cd's grains are rigid");
+    }
+    if (law.cohesion > 0.0) {
+        ignored_.push_back("[law] cohesion: the soft-contact cohesion model is md's; cd uses "
+                           "cohesion_force and cohesion_range");
+    }
+    const std::size_t n = scene.grain_count();
+    problem_.v.assign(n, Vec<D>::Zero());
+    problem_.v_free.assign(n, Vec<D>::Zero());
+    problem_.w.assign(n, zero_spin<D>());
+    problem_.w_free.assign(n, zero_spin<D>());
+    problem_.inverse_mass.resize(n);
+    problem_.inverse_inertia.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const bool fixed = scene.grains.fixed[i] != 0;
+        problem_.inverse_mass[i] = fixed ? 0.0 : 1.0 / scene.grains.mass[i];
+        problem_.inverse_inertia[i] = fixed ? 0.0 : 1.0 / scene.grains.inertia[i];
+    }
+    workspaces_.resize(static_cast<std::size_t>(omp_get_max_threads()));
+}
+
+template <int D>
+std::vector<std::string> ContactDynamics<D>::series_names() const {
+    return {"active_contacts",   "sticking_contacts",     "sliding_contacts",
+            "solver_iterations", "solver_iterations_max", "solver_residual",
+            "unconverged_steps", "neighbour_rebuilds",    "timestep"};
+}
+
+template <int D>
+void ContactDynamics<D>::start(State<D>& state) {
+    step_ = 0;
+    state.time = 0.0;
+    positions_ = state.position;
+    list_.rebuild(positions_, state);
+    state.position = positions_;
+    percussion_.assign(list_.size(), Vec<D>::Zero());
+    active_.assign(list_.size(), -1);
+    candidate_.clear();
+    max_displacement2_ = 0.0;
+}
+
+template <int D>
+void ContactDynamics<D>::advance(State<D>& state, double until) {
+    interval_iterations_ = 0;
+    interval_max_iterations_ = 0;
+    interval_worst_residual_ = 0.0;
+    interval_unconverged_ = 0;
+    while (static_cast<double>(step_ + 1) * dt_ <= until + 1e-9 * dt_) {
+        step(state);
+        if (step_ % progress_interval == 0) {
+            this->report_progress(state.time);
+        }
+    }
+}
+
+template <int D>
+void ContactDynamics<D>::step(State<D>& state) {
+    const std::size_t n = state.size();
+    if (list_.stale(max_displacement2_, state)) {
+        positions_ = state.position;
+        list_.rebuild(positions_, state);
+        state.position = positions_;
+        list_.network().carry(percussion_, Vec<D>(Vec<D>::Zero()));
+    }
+    // 1. Free velocities.
+    for (std::size_t i = 0; i < n; ++i) {
+        const bool free = problem_.inverse_mass[i] > 0.0;
+        problem_.v_free[i] =
+            free ? Vec<D>(state.velocity[i] + dt_ * scene_.gravity) : state.velocity[i];
+        problem_.w_free[i] = state.angular_velocity[i];
+    }
+    // 2–3. Active contacts and their problem, solved by component.
+    assemble(state);
+    ++step_;
+    if (!scene_.cd.fclib_dump.empty() &&
+        static_cast<std::int64_t>(step_) == scene_.cd.fclib_dump_step) {
+        dump_fclib();
+    }
+    solve();
+    // 4. θ-scheme update of positions, orientations, velocities.
+    double max2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec<D> v_theta = (1.0 - theta_) * state.velocity[i] + theta_ * problem_.v[i];
+        const Spin<D> w_theta = (1.0 - theta_) * state.angular_velocity[i] + theta_ * problem_.w[i];
+        state.position[i] += dt_ * v_theta;
+        state.orientation[i] = rotated(state.orientation[i], w_theta, dt_);
+        state.velocity[i] = problem_.v[i];
+        state.angular_velocity[i] = problem_.w[i];
+        max2 = std::max(max2, (state.position[i] - list_.reference()[i]).squaredNorm());
+    }
+    max_displacement2_ = max2;
+    state.time = static_cast<double>(step_) * dt_;
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
+    }
+    // Percussions of the step, kept with the candidates for the next warm start.
+    for (std::size_t c = 0; c < active_.size(); ++c) {
+        percussion_[c] =
+            active_[c] >= 0 ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>(Vec<D>::Zero());
+    }
+}
+
+template <int D>
+void ContactDynamics<D>::assemble(const State<D>& state) {
+    const std::size_t n = state.size();
+    const std::size_t m = list_.size();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const double e_n = scene_.law.restitution, e_t = scene_.law.tangential_restitution;
+    Vec<D> scale, restitution;
+    scale.setConstant(1.0 / (1.0 + e_t));
+    scale[0] = 1.0 / (1.0 + e_n);
+    restitution.setConstant(e_t);
+    restitution[0] = e_n;
+
+    cd::BodyProblem<D>& p = problem_;
+    for (auto* a : {&p.i, &p.j}) {
+        a->clear();
+    }
+    for (auto* a : {&p.arm_i, &p.arm_j, &p.wall_velocity, &p.scale, &p.restitution_term, &p.free}) {
+        a->clear();
+    }
+    p.frame.clear();
+    p.delassus.clear();
+    p.mu.clear();
+    candidate_.clear();
+    active_.assign(m, -1);
+    gap_.resize(m);
+    gap_normal_.resize(m);
+
+    // Pass 1: geometry at x_k, and the cohesive attractions F_0 Δt into the free velocities
+    // (whether or not the contact closes: the solver's unknown is then r_N + F_0 Δt).
+    for (std::size_t c = 0; c < m; ++c) {
+        const std::uint32_t i = keys[c].i, j = list_.body[c];
+        const double ri = 0.5 * scene_.grains.diameter[i];
+        if (j < n) {
+            const double rj = 0.5 * scene_.grains.diameter[j];
+            const Vec<D> l = state.position[j] + list_.offset[list_.shift[c]] - state.position[i];
+            const double distance = l.norm();
+            gap_normal_[c] = l / distance;
+            gap_[c] = distance - ri - rj;
+        } else {
+            const Wall<D>& w = scene_.walls[j - n];
+            gap_[c] = (state.position[i] - state.wall_point[j - n]).dot(w.normal) - ri;
+            gap_normal_[c] = -w.normal;
+        }
+        if (cohesion_range_ > 0.0 && gap_[c] < cohesion_range_) {
+            const Vec<D> P = -cohesion_percussion_ * gap_normal_[c];
+            p.v_free[i] -= p.inverse_mass[i] * P;
+            p.w_free[i] -= p.inverse_inertia[i] * cross(Vec<D>(ri * gap_normal_[c]), P);
+            if (j < n) {
+                const double rj = 0.5 * scene_.grains.diameter[j];
+                p.v_free[j] += p.inverse_mass[j] * P;
+                p.w_free[j] += p.inverse_inertia[j] * cross(Vec<D>(-rj * gap_normal_[c]), P);
+            }
+        }
+    }
+    // Pass 2: the contacts whose gap closes within the step, predicted with the θ-weighted free
+    // motion g + Δt u_N((1 − θ) v_k + θ v_free) ≤ 0, and their problem.
+    auto point = [](const Vec<D>& v, const Spin<D>& w, const Vec<D>& arm) {
+        return Vec<D>(v + cross(w, arm));
+    };
+    for (std::size_t c = 0; c < m; ++c) {
+        const std::uint32_t i = keys[c].i, j = list_.body[c];
+        const bool wall = j >= n;
+        const Vec<D>& normal = gap_normal_[c];
+        const Vec<D> arm_i = 0.5 * scene_.grains.diameter[i] * normal;
+        const Vec<D> arm_j =
+            wall ? Vec<D>(Vec<D>::Zero()) : Vec<D>(-0.5 * scene_.grains.diameter[j] * normal);
+        const Vec<D> vi_now = point(state.velocity[i], state.angular_velocity[i], arm_i);
+        const Vec<D> vi_free = point(p.v_free[i], p.w_free[i], arm_i);
+        Vec<D> vj_now, vj_free;
+        if (wall) {
+            vj_now = vj_free = scene_.walls[j - n].velocity;
+        } else {
+            vj_now = point(state.velocity[j], state.angular_velocity[j], arm_j);
+            vj_free = point(p.v_free[j], p.w_free[j], arm_j);
+        }
+        const Vec<D> approach = (1 - theta_) * (vj_now - vi_now) + theta_ * (vj_free - vi_free);
+        if (!(gap_[c] + dt_ * normal.dot(approach) <= 0.0)) {
+            continue;
+        }
+        active_[c] = static_cast<std::int32_t>(p.i.size());
+        candidate_.push_back(static_cast<std::uint32_t>(c));
+        p.i.push_back(i);
+        p.j.push_back(wall ? cd::BodyProblem<D>::no_body : j);
+        const cd::Block<D> frame = cd::contact_frame<D>(normal);
+        p.frame.push_back(frame);
+        p.arm_i.push_back(arm_i);
+        p.arm_j.push_back(arm_j);
+        p.wall_velocity.push_back(wall ? vj_now : Vec<D>(Vec<D>::Zero()));
+        p.scale.push_back(scale);
+        p.restitution_term.push_back(restitution.cwiseProduct(frame * (vj_now - vi_now)));
+        p.mu.push_back(scene_.law.friction);
+    }
+    // Law-form blocks and free velocities, now that every cohesive attraction is in v_free.
+    p.v = p.v_free;
+    p.w = p.w_free;
+    const std::size_t active = p.i.size();
+    p.delassus.resize(active);
+    p.free.resize(active);
+    r_.resize(active);
+    for (std::size_t k = 0; k < active; ++k) {
+        const std::uint32_t c = static_cast<std::uint32_t>(k);
+        p.delassus[k] = p.scale[k].asDiagonal() * p.contact_delassus(c);
+        p.free[k] = p.velocity(c);
+        r_[k] = percussion_[candidate_[k]];
+    }
+}
+
+template <int D>
+void ContactDynamics<D>::solve() {
+    // Components of the active contacts (walls do not join them), each solved on its own.
+    std::vector<std::uint8_t> mask(active_.size());
+    for (std::size_t c = 0; c < active_.size(); ++c) {
+        mask[c] = active_[c] >= 0;
+    }
+    ContactComponents components;
+    find_components(list_.network(), components, mask);
+    component_first_.assign(1, 0);
+    component_contacts_.clear();
+    for (std::size_t k = 0; k < components.count(); ++k) {
+        const auto contacts = components.contacts_of(k);
+        if (contacts.empty()) {
+            continue;
+        }
+        for (const std::uint32_t c : contacts) {
+            component_contacts_.push_back(static_cast<std::uint32_t>(active_[c]));
+        }
+        component_first_.push_back(static_cast<std::uint32_t>(component_contacts_.size()));
+    }
+    const std::size_t count = component_first_.size() - 1;
+    std::vector<cd::SolverStats> stats(count);
+    std::span<Vec<D>> r(r_);
+#pragma omp parallel for schedule(dynamic) if (count > 1)
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::span<const std::uint32_t> contacts(
+            component_contacts_.data() + component_first_[k],
+            component_first_[k + 1] - component_first_[k]);
+        if (settings_.kind == cd::SolverKind::apgd) {
+            stats[k] = cd::apgd<D>(problem_, contacts, r, settings_,
+                                   workspaces_[static_cast<std::size_t>(omp_get_thread_num())]);
+        } else {
+            stats[k] = cd::nsgs<D>(problem_, contacts, r, settings_);
+        }
+    }
+    last_ = cd::SolverStats{};
+    last_.converged = true;
+    for (const cd::SolverStats& s : stats) {
+        last_.iterations = std::max(last_.iterations, s.iterations);
+        last_.residual = std::max(last_.residual, s.residual);
+        last_.converged = last_.converged && s.converged;
+        last_.contact_updates += s.contact_updates;
+    }
+    interval_iterations_ += static_cast<std::uint64_t>(last_.iterations);
+    interval_max_iterations_ = std::max(interval_max_iterations_, last_.iterations);
+    interval_worst_residual_ = std::max(interval_worst_residual_, last_.residual);
+    worst_residual_ = std::max(worst_residual_, last_.residual);
+    if (!last_.converged) {
+        ++interval_unconverged_;
+        ++unconverged_steps_;
+        if (scene_.cd.fail_on_max_iterations) {
+            throw RunFailure(
+                "cd: the " + scene_.cd.solver + " solver did not reach the tolerance " +
+                g(settings_.tolerance) + " at step " + std::to_string(step_) + " (residual " +
+                g(last_.residual) + " after " + std::to_string(last_.iterations) + " iterations)");
+        }
+    }
+}
+
+template <int D>
+void ContactDynamics<D>::series_values(std::span<double> out) const {
+    std::size_t active = 0, sticking = 0, sliding = 0;
+    for (std::size_t k = 0; k < candidate_.size(); ++k) {
+        ++active;
+        const Vec<D>& r = r_[k];
+        if (r[0] > 0.0) {
+            const double bound = problem_.mu[k] * r[0];
+            (r.template tail<D - 1>().norm() >= bound * (1.0 - 1e-9) ? sliding : sticking)++;
+        }
+    }
+    out[0] = static_cast<double>(active);
+    out[1] = static_cast<double>(sticking);
+    out[2] = static_cast<double>(sliding);
+    out[3] = static_cast<double>(interval_iterations_);
+    out[4] = static_cast<double>(interval_max_iterations_);
+    out[5] = interval_worst_residual_;
+    out[6] = static_cast<double>(interval_unconverged_);
+    out[7] = static_cast<double>(list_.rebuilds());
+    out[8] = dt_;
+}
+
+template <int D>
+void ContactDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) const {
+    out.clear();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+        const bool cohesive =
+            cohesion_range_ > 0.0 && gap_.size() == keys.size() && gap_[c] < cohesion_range_;
+        const bool active = c < active_.size() && active_[c] >= 0;
+        if (!active && !cohesive) {
+            continue;
+        }
+        Vec<D> r = active ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>(Vec<D>::Zero());
+        if (cohesive) {
+            r[0] -= cohesion_percussion_;
+        }
+        const Vec<D> n = gap_normal_[c];
+        const cd::Block<D> frame = cd::contact_frame<D>(n);
+        out.i.push_back(keys[c].i);
+        out.j.push_back(keys[c].j);
+        const ImageCount<D> s = contact_shift<D>(keys[c], state.image);
+        std::array<std::int32_t, D> shift{};
+        for (int a = 0; a < D; ++a) {
+            shift[a] = s[a];
+        }
+        out.shift.push_back(shift);
+        out.normal.push_back(n);
+        out.force.push_back(frame.transpose() * r / dt_);
+        out.gap.push_back(gap_[c]);
+        std::uint8_t status = 0;
+        if (r[0] > 0.0) {
+            status =
+                r.template tail<D - 1>().norm() >= scene_.law.friction * r[0] * (1 - 1e-9) ? 2 : 1;
+        }
+        out.status.push_back(status);
+    }
+}
+
+template <int D>
+std::vector<std::string> ContactDynamics<D>::warnings() const {
+    if (unconverged_steps_ == 0) {
+        return {};
+    }
+    return {"cd: " + std::to_string(unconverged_steps_) + " of " + std::to_string(step_) +
+            " steps stopped at max_iterations = " + std::to_string(settings_.max_iterations) +
+            " above the tolerance " + g(settings_.tolerance) + " (worst residual " +
+            g(worst_residual_) + "); set [cd] fail_on_max_iterations = true to stop instead"};
+}
+
+template <int D>
+void ContactDynamics<D>::dump_fclib() const {
+    cd::export_fclib<D>(problem_, scene_.cd.fclib_dump,
+                        "grains cd step " + std::to_string(step_) + " of " + scene_.source_name);
+}
+
+template class ContactDynamics<2>;
+template class ContactDynamics<3>;
+
+} // namespace grains

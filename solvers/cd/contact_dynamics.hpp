@@ -1,0 +1,91 @@
+#pragma once
+// cd: Moreau–Jean contact dynamics of rigid grains, `--method cd` (PHYSICS.md §2,
+// docs/theory/cd.md). Sources: J. J. Moreau, Eur. J. Mech. A/Solids 13 (1994) 93; M. Jean,
+// CMAME 177 (1999) 235; V. Acary & B. Brogliato, "Numerical methods for nonsmooth dynamical
+// systems" (Springer 2008), ch. 10.
+//
+// One step of length Δt from t_k (θ-scheme at the velocity level):
+//   1. free velocities  v_free = v_k + Δt g (free grains; fixed grains keep their velocity);
+//   2. contacts: every candidate of the Verlet list whose gap, predicted to the end of the step
+//      with the θ-weighted free motion, g + Δt u_N((1−θ) v_k + θ v_free), is ≤ 0 is active; so is
+//      a cohesive contact whose gap is below D_0 (its constant attraction F_0 Δt enters the free
+//      velocities, and the Signorini–Coulomb law holds for r_N + F_0 Δt);
+//   3. the frictional contact problem of the active contacts (BodyProblem: Signorini–Coulomb on
+//      Newton's formal velocities U = (u⁺ + e u⁻)/(1 + e), e_N normal and e_T tangential) is
+//      split into the connected components of the contact graph (walls do not join them) and
+//      each component is solved by nsgs or apgd (solver.hpp), in parallel over components,
+//      from the percussions of the previous step (warm start by contact identity);
+//   4. v_{k+1} = v_free + M⁻¹ Hᵀ r;  x_{k+1} = x_k + Δt ((1 − θ) v_k + θ v_{k+1}) (spins and
+//      orientations alike).
+// Contact forces are reported as r/Δt. A step whose solver stops at max_iterations is counted
+// (series unconverged_steps, worst_residual) and reported at the end, or stops the run with
+// `[cd] fail_on_max_iterations = true`.
+#include "core/method.hpp"
+#include "core/verlet_list.hpp"
+#include "solvers/cd/apgd.hpp"
+#include "solvers/cd/body_problem.hpp"
+#include "solvers/cd/solver.hpp"
+
+#include <vector>
+
+namespace grains {
+
+template <int D>
+class ContactDynamics final : public Method<D> {
+  public:
+    explicit ContactDynamics(const Scene<D>& scene);
+
+    std::string name() const override { return "cd"; }
+    std::vector<std::string> ignored_inputs() const override { return ignored_; }
+    std::vector<std::string> series_names() const override;
+    void start(State<D>& state) override;
+    void advance(State<D>& state, double until) override;
+    void series_values(std::span<double> out) const override;
+    void contacts(const State<D>& state, FrameContacts<D>& out) const override;
+    std::uint64_t steps() const override { return step_; }
+    std::vector<std::string> warnings() const override;
+
+    double timestep() const { return dt_; }
+    const cd::SolverStats& last_solve() const { return last_; }
+
+  private:
+    void step(State<D>& state);
+    void assemble(const State<D>& state);
+    void solve();
+    void dump_fclib() const;
+
+    const Scene<D>& scene_;
+    double dt_, theta_;
+    cd::SolverSettings settings_;
+    double cohesion_percussion_ = 0.0; // F_0 Δt
+    double cohesion_range_ = 0.0;      // D_0
+    std::vector<std::string> ignored_;
+
+    VerletList<D> list_;
+    std::vector<Vec<D>> positions_;        // scratch for rebuilds
+    std::vector<Vec<D>> percussion_;       // (candidates) r of the last step, local frame
+    std::vector<std::int32_t> active_;     // (candidates) problem index, or −1
+    std::vector<std::uint32_t> candidate_; // (active) candidate index
+    std::vector<Vec<D>> gap_normal_;       // (candidates) scratch: normal at x_k
+    std::vector<double> gap_;              // (candidates) gap at x_k
+    cd::BodyProblem<D> problem_;
+    std::vector<Vec<D>> r_; // (active) percussions being solved
+    std::vector<std::uint32_t> component_first_, component_contacts_;
+    std::vector<cd::ApgdWorkspace<D>> workspaces_; // one per thread
+
+    std::uint64_t step_ = 0;
+    double max_displacement2_ = 0.0;
+    // Statistics of the output interval, and of the run.
+    cd::SolverStats last_;
+    std::uint64_t interval_iterations_ = 0;
+    int interval_max_iterations_ = 0;
+    double interval_worst_residual_ = 0.0;
+    std::uint64_t interval_unconverged_ = 0;
+    std::uint64_t unconverged_steps_ = 0;
+    double worst_residual_ = 0.0;
+};
+
+extern template class ContactDynamics<2>;
+extern template class ContactDynamics<3>;
+
+} // namespace grains
