@@ -82,6 +82,7 @@ struct MdContacts {
     std::vector<double> cohesion;             // (m) γ √d* (empty without cohesion)
     std::vector<Vec<D>> normal;               // (m) n of the last evaluation, carried
     std::vector<Spin<D>> torque_j;            // (m) τ_j of the last evaluation
+    std::vector<double> overlap;              // (m) h of the last evaluation, carried (Hertz only)
 };
 
 struct MdStepContext {
@@ -170,7 +171,12 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
         } else {
             const double sh = std::sqrt(h);
             fe = contacts.normal_stiffness[c] * h * sh;
-            kt = contacts.tangential_stiffness[c] * sh;
+            // Mindlin k_t ∝ √h at the mid-step overlap, (h_k + h_{k+1})/2 (h_k = 0 for a new
+            // contact): with the end-of-step overlap the sticking branch is first order in Δt
+            // (the spin of Chung & Ooi's test 5 was 4 % low at τ_c/200; 0.4 % at mid-step).
+            const double h_before = status[c] != ContactStatus::open ? contacts.overlap[c] : 0.0;
+            kt = contacts.tangential_stiffness[c] * std::sqrt(0.5 * (h + h_before));
+            contacts.overlap[c] = h;
         }
         double damping = contacts.damping[c];
         if constexpr (Law == NormalLaw::hertz) {

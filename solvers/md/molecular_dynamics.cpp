@@ -198,6 +198,9 @@ void MolecularDynamics<D>::rebuild(State<D>& state) {
     }
     list_.network().carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
     list_.network().carry(contacts_.torque_j, zero_spin<D>());
+    if (model_.law == NormalLaw::hertz) {
+        list_.network().carry(contacts_.overlap, 0.0);
+    }
     set_contact_parameters(state);
     max_displacement2_ = 0.0;
 }
