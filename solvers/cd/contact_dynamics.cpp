@@ -17,6 +17,9 @@ namespace {
 
 constexpr std::uint64_t progress_interval = 256;
 
+// Predicted gaps below this fraction of a diameter close within the step (round-off guard).
+constexpr double activation_tolerance = 1e-10;
+
 std::string g(double x) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "%.6g", x);
@@ -240,7 +243,11 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
             vj_free = point(p.v_free[j], p.w_free[j], arm_j);
         }
         const Vec<D> approach = (1 - theta_) * (vj_now - vi_now) + theta_ * (vj_free - vi_free);
-        if (!(gap_[c] + dt_ * normal.dot(approach) <= 0.0)) {
+        // Grains exactly in contact with equal free velocities have a predicted gap of round-off
+        // size, either sign: the contact must carry its load, so the test has a tolerance
+        // far below any physical gap.
+        const double tolerance = activation_tolerance * scene_.grains.diameter[i];
+        if (!(gap_[c] + dt_ * normal.dot(approach) <= tolerance)) {
             continue;
         }
         active_[c] = static_cast<std::int32_t>(p.i.size());
