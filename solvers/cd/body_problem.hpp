@@ -38,11 +38,12 @@ struct BodyProblem {
     std::vector<std::uint32_t> i, j; // j = no_body for a wall
     std::vector<Block<D>> frame;     // rows n, t (, t₂)
     std::vector<Vec<D>> arm_i, arm_j;
-    std::vector<Vec<D>> wall_velocity;    // contact point velocity of a wall (space frame)
-    std::vector<Vec<D>> scale;            // S = 1/(1 + e) per component
-    std::vector<Vec<D>> restitution_term; // E ∘ u⁻
-    std::vector<Block<D>> delassus;       // W̃_cc
-    std::vector<Vec<D>> free;             // q̃_c
+    std::vector<Vec<D>> wall_velocity;      // contact point velocity of a wall (space frame)
+    std::vector<Vec<D>> scale;              // S = 1/(1 + e) per component
+    std::vector<Vec<D>> restitution_term;   // E ∘ u⁻
+    std::vector<Block<D>> delassus;         // W̃_cc
+    std::vector<Block<D>> delassus_inverse; // W̃_cc⁻¹
+    std::vector<Vec<D>> free;               // q̃_c
     std::vector<double> mu;
 
     std::size_t size() const { return i.size(); }
@@ -56,6 +57,7 @@ struct BodyProblem {
     }
 
     const Block<D>& block(std::uint32_t c) const { return delassus[c]; }
+    const Block<D>& block_inverse(std::uint32_t c) const { return delassus_inverse[c]; }
     double friction(std::uint32_t c) const { return mu[c]; }
     Vec<D> velocity(std::uint32_t c) const {
         return scale[c].cwiseProduct(relative(c) + restitution_term[c]);

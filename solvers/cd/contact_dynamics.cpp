@@ -268,11 +268,13 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
     p.w = p.w_free;
     const std::size_t active = p.i.size();
     p.delassus.resize(active);
+    p.delassus_inverse.resize(active);
     p.free.resize(active);
     r_.resize(active);
     for (std::size_t k = 0; k < active; ++k) {
         const std::uint32_t c = static_cast<std::uint32_t>(k);
         p.delassus[k] = p.scale[k].asDiagonal() * p.contact_delassus(c);
+        p.delassus_inverse[k] = p.delassus[k].inverse();
         p.free[k] = p.velocity(c);
         r_[k] = percussion_[candidate_[k]];
     }

@@ -85,7 +85,7 @@ int projected_fixed_point(const Block<D>& W, const Vec<D>& q, double mu, Vec<D>&
 } // namespace
 
 LocalOutcome solve_local(const Block<2>& W, const Vec<2>& q, double mu, Vec<2>& r,
-                         const LocalSettings& settings) {
+                         const LocalSettings& settings, const Block<2>*) {
     // Separation: r = 0 leaves u = q with u_N ≥ 0.
     if (q[0] >= 0.0) {
         r.setZero();
@@ -181,7 +181,7 @@ struct AlartCurnier {
 } // namespace
 
 LocalOutcome solve_local(const Block<3>& W, const Vec<3>& q, double mu, Vec<3>& r,
-                         const LocalSettings& settings) {
+                         const LocalSettings& settings, const Block<3>* W_inverse) {
     if (q[0] >= 0.0) {
         r.setZero();
         return {1, true};
@@ -190,10 +190,11 @@ LocalOutcome solve_local(const Block<3>& W, const Vec<3>& q, double mu, Vec<3>& 
         r = Vec<3>(-q[0] / W(0, 0), 0.0, 0.0);
         return {1, true};
     }
-    const Eigen::PartialPivLU<Block<3>> lu(W);
-    if (std::abs(lu.determinant()) > 1e-300) {
-        const Vec<3> stick = -lu.solve(q);
-        if (stick[0] >= 0.0 && stick.tail<2>().norm() <= mu * stick[0]) {
+    {
+        // W⁻¹ by cofactors (3 × 3), unless the caller has it: W is the same for every sweep.
+        const Block<3> inverse = W_inverse ? *W_inverse : Block<3>(W.inverse());
+        const Vec<3> stick = -(inverse * q);
+        if (stick.allFinite() && stick[0] >= 0.0 && stick.tail<2>().norm() <= mu * stick[0]) {
             r = stick;
             return {1, true};
         }
@@ -202,14 +203,18 @@ LocalOutcome solve_local(const Block<3>& W, const Vec<3>& q, double mu, Vec<3>& 
     if (!(r[0] > 0.0)) {
         r = Vec<3>(-q[0] / W(0, 0), 0.0, 0.0);
     }
-    const AlartCurnier ac{W, q, mu, 1.0 / W.diagonal().mean()};
+    const double rho = 1.0 / W.diagonal().mean();
+    const AlartCurnier ac{W, q, mu, rho};
+    // F = 0 is the law: ‖F‖ ≤ tol (‖r‖ + ρ‖q‖) is checked against the natural map only then.
+    const double q_scale = rho * q.norm();
     int k = 0;
     for (; k < settings.max_iterations; ++k) {
-        if (satisfied<3>(W, q, mu, r, settings.tolerance)) {
-            return {1 + k, true};
-        }
         Block<3> J;
         const Vec<3> F = ac.value(r, &J);
+        if (F.norm() <= settings.tolerance * (r.norm() + q_scale) &&
+            satisfied<3>(W, q, mu, r, settings.tolerance)) {
+            return {1 + k, true};
+        }
         const Eigen::PartialPivLU<Block<3>> step(J);
         const Vec<3> dr = -step.solve(F);
         if (!dr.allFinite()) {

@@ -47,9 +47,10 @@ template <int D>
 double natural_map_residual2(const Vec<D>& r, const Vec<D>& u, double mu);
 
 // Solves the contact in place (r: initial guess in, solution out).
+// W_inverse, if given, is W⁻¹ (the 3D sticking test; computed otherwise).
 LocalOutcome solve_local(const Block<2>& W, const Vec<2>& q, double mu, Vec<2>& r,
-                         const LocalSettings& settings = {});
+                         const LocalSettings& settings = {}, const Block<2>* W_inverse = nullptr);
 LocalOutcome solve_local(const Block<3>& W, const Vec<3>& q, double mu, Vec<3>& r,
-                         const LocalSettings& settings = {});
+                         const LocalSettings& settings = {}, const Block<3>* W_inverse = nullptr);
 
 } // namespace grains::cd

@@ -6,6 +6,7 @@
 //
 // find the percussions r. A Problem supplies, per contact c:
 //     block(c)          W̃_cc, the law-form diagonal block (D × D)
+//     block_inverse(c)  W̃_cc⁻¹ (the sticking test of the local solvers)
 //     friction(c)       μ_c
 //     velocity(c)       U_c for the current percussions
 //     apply(c, Δr)      what follows from r_c ← r_c + Δr (body velocities, or nothing)
@@ -89,7 +90,7 @@ SolverStats nsgs(Problem& p, std::span<const std::uint32_t> contacts, std::span<
         const Block<D>& W = p.block(c);
         const Vec<D> q = p.velocity(c) - W * r[c];
         Vec<D> local = r[c];
-        solve_local(W, q, p.friction(c), local, settings.local);
+        solve_local(W, q, p.friction(c), local, settings.local, &p.block_inverse(c));
         if (omega != 1.0) {
             local = omega * local + (1.0 - omega) * r[c];
         }

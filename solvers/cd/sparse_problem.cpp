@@ -51,6 +51,10 @@ SparseProblem<D>::SparseProblem(std::size_t contacts, const std::vector<MatrixEn
                                         " has no positive normal entry on the diagonal of W");
         }
     }
+    inverses_.resize(contacts);
+    for (std::size_t c = 0; c < contacts; ++c) {
+        inverses_[c] = blocks_[diagonal_[c]].inverse();
+    }
     state_.assign(contacts, Vec<D>::Zero());
     all_.resize(contacts);
     for (std::size_t c = 0; c < contacts; ++c) {

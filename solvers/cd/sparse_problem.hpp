@@ -27,6 +27,7 @@ class SparseProblem {
 
     std::size_t size() const { return mu_.size(); }
     const Block<D>& block(std::uint32_t c) const { return blocks_[diagonal_[c]]; }
+    const Block<D>& block_inverse(std::uint32_t c) const { return inverses_[c]; }
     double friction(std::uint32_t c) const { return mu_[c]; }
     Vec<D> velocity(std::uint32_t c) const;
     void apply(std::uint32_t c, const Vec<D>& dr) { state_[c] += dr; }
@@ -47,6 +48,7 @@ class SparseProblem {
     std::vector<std::uint32_t> column_;    // (blocks)
     std::vector<Block<D>> blocks_;         // (blocks)
     std::vector<std::uint32_t> diagonal_;  // (contacts) position of W_cc in blocks_
+    std::vector<Block<D>> inverses_;       // (contacts) W_cc⁻¹
     std::vector<double> q_;                // (D × contacts)
     std::vector<double> mu_;               // (contacts)
     std::vector<Vec<D>> state_;            // (contacts) current r
