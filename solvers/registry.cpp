@@ -8,7 +8,9 @@
 
 namespace grains {
 
-std::vector<std::string> method_names() { return {"free", "md", "cd"}; }
+std::vector<std::string> method_names() {
+    return {"free", "md", "cd"};
+}
 
 std::string method_summary(const std::string& name) {
     if (name == "free") {
