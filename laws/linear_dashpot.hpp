@@ -42,13 +42,15 @@ inline double critical_damping(double reduced_mass, double kn) {
 }
 
 // τ_c; infinite when the pair is critically or over-damped (the contact never ends by h = 0).
+// Computed through ζ = α/α_c, τ_c = π / (ω0 √(1 − ζ²)), so that a critical dashpot (α = α_c,
+// e_N = 0) gives ζ = 1 exactly: the difference k_n/m* − (α/2m*)² rounds to a tiny number of
+// either sign there, and a tiny positive one would give a huge finite τ_c.
 inline double collision_duration(double reduced_mass, double kn, double alpha) {
-    const double beta = alpha / (2.0 * reduced_mass);
-    const double omega2 = kn / reduced_mass - beta * beta;
-    if (!(omega2 > 0.0)) {
+    const double zeta = alpha / critical_damping(reduced_mass, kn);
+    if (!(zeta < 1.0)) {
         return std::numeric_limits<double>::infinity();
     }
-    return std::numbers::pi / std::sqrt(omega2);
+    return std::numbers::pi / (std::sqrt(kn / reduced_mass) * std::sqrt(1.0 - zeta * zeta));
 }
 
 inline double reduced_mass(double mi, double mj) {
