@@ -308,3 +308,31 @@ TEST_CASE("scratch phase e1", "[.][scratch6]") {
         }
     }
 }
+
+// e_N = 0 makes the dashpot critical (ζ = 1): the damped τ_c is infinite and md steps at
+// 1/50 of the undamped π √(m*/k_n). (Regression: k_n/m* − (α_N/2m*)² rounded to a tiny positive
+// number for some m*, giving τ_c ≈ 2e6 and a run that diverged at its first step.)
+TEST_CASE("md collision: e_N = 0 steps at 1/50 of the undamped collision time",
+          "[solvers][md][validation]") {
+    auto check = [&]<int D>(const std::string& file) {
+        const Scene<D> scene = load<D>(file, {restitution_override(0.0)});
+        const bool wall = scene.grain_count() == 1;
+        const double m_star = wall ? scene.grains.mass[0] : scene.grains.mass[0] / 2;
+        const MolecularDynamics<D> md(scene);
+        INFO(file);
+        CHECK(md.model().timestep ==
+              Approx(std::numbers::pi * std::sqrt(m_star / scene.law.kn) / 50).epsilon(1e-12));
+        // The contact, critically damped, never ends by h = 0: after the approach the relative
+        // velocity decays as (1 − ω₀t) e^{−ω₀t}; 20 undamped collision times later it is gone.
+        MolecularDynamics<D> run(scene);
+        State<D> s = scene.initial;
+        run.start(s);
+        run.advance(s, 0.0123 + 20 * std::numbers::pi * std::sqrt(m_star / scene.law.kn));
+        const Vec<D> other = wall ? Vec<D>::Zero() : s.velocity[1];
+        CHECK((other - s.velocity[0]).norm() < 1e-3);
+    };
+    check.template operator()<2>("collision/equal_2d.toml");
+    check.template operator()<3>("collision/equal_3d.toml");
+    check.template operator()<2>("collision/wall_2d.toml");
+    check.template operator()<3>("collision/wall_3d.toml");
+}

@@ -1,7 +1,8 @@
 #pragma once
 // What the md validation tests share (validation/md/README.md lists the cases): loading a case's
 // scene file with overrides, stepping md one step at a time, the overlap of a pair from the
-// positions alone, a least-squares line, and the series of the last advance by name.
+// positions alone, a least-squares line, the series of the last advance by name, and running the
+// grains program.
 //
 // The overlap is recomputed here from the state (h = R_i + R_j − |x_j − x_i|, or R − (x − p)·n
 // on a wall) rather than read from md, so that the measurement of contact start and end does
@@ -11,8 +12,13 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
 
 namespace grains::md_validation {
@@ -83,6 +89,40 @@ inline Line fit_line(const std::vector<double>& t, const std::vector<double>& y)
     }
     const double slope = sty / stt;
     return {ym - slope * tm, slope};
+}
+
+// A file path in this process's scratch directory (under the system's temporary directory).
+inline std::filesystem::path scratch_path(const std::string& name) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("grains_md_validation_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+struct CliOutcome {
+    int code = -1;
+    std::string out;
+    std::string err;
+};
+
+// Runs `grains ARGUMENTS`, capturing its exit code, standard output and standard error.
+inline CliOutcome run_cli(const std::string& arguments) {
+    const std::filesystem::path out = scratch_path("cli_stdout.txt");
+    const std::filesystem::path err = scratch_path("cli_stderr.txt");
+    const std::string command =
+        std::string(GRAINS_CLI) + " " + arguments + " >" + out.string() + " 2>" + err.string();
+    const int status = std::system(command.c_str());
+    CliOutcome o;
+    o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    auto slurp = [](const std::filesystem::path& p) {
+        std::ifstream in(p);
+        std::ostringstream s;
+        s << in.rdbuf();
+        return s.str();
+    };
+    o.out = slurp(out);
+    o.err = slurp(err);
+    return o;
 }
 
 inline double relative_error(double measured, double expected) {
