@@ -281,32 +281,46 @@ TEST_CASE("md collision: e_N within 0.5 % whatever the phase of the contact star
     INFO("largest e_N error over the phases of the contact start: " << worst);
     CHECK(worst < 5e-3);
 }
-TEST_CASE("scratch phase e1", "[.][scratch6]") {
-    for (double e : {1.0}) {
-        for (double steps :
-             {50.0, 50.5, 50.25, 100.0, 100.5, 100.25, 200.0, 200.5, 200.25, 400.5}) {
-            double lo = 1, hi = -1, mean = 0;
-            const double m = std::numbers::pi / 8;
-            const double tau = duration_of(m, 1e5, e);
-            const double dt = tau / steps;
-            for (int p = 0; p < 200; ++p) {
-                const double gap = 0.0123 + dt * p / 200.0;
-                char buf[200], buf2[100];
-                std::snprintf(buf, sizeof buf, "grain.1.position=[%.17g, 0.0]", 0.5 + gap);
-                std::snprintf(buf2, sizeof buf2, "md.timestep=%.17g", dt);
-                const Scene<2> scene = load<2>("collision/equal_2d.toml",
-                                               {buf2, "law.restitution=" + std::to_string(e),
-                                                "grain.0.position=[-0.5, 0.0]", buf});
-                const Impact<2> r = measure_impact(scene);
-                const double err = r.restitution / e - 1;
-                lo = std::min(lo, err);
-                hi = std::max(hi, err);
-                mean += err / 200;
-            }
-            std::printf("e=%.1f tau/dt=%6.2f  e_err in [%+.3e, %+.3e] mean %+.3e\n", e, steps, lo,
-                        hi, mean);
+// The table of validation/md/collision/README.md: the range of the e_N error as the contact
+// start moves across one step (64 phases), at whole and half-integer τ_c/Δt. Its assertions
+// say what the table shows: for e_N = 0.5 the range halves when Δt halves (first order, the
+// dashpot's switch-on and switch-off); for e_N = 1 (no dashpot) it falls by 4 (second order,
+// the kink of k_n h⁺). Bands ±20 %: the 64 phases sample the extremes to ≈ 1 %, and the next
+// order adds O(ω₀Δt) ≈ 6 %.
+TEST_CASE("md collision: e_N error over the phases of the contact start (long)", "[.][long][md]") {
+    auto spread = [](double e, double steps, bool print) {
+        const Scene<2> base = load<2>("collision/equal_2d.toml");
+        const double tau = duration_of(base.grains.mass[0] / 2, base.law.kn, e);
+        const double dt = tau / steps;
+        double lo = 1.0, hi = -1.0;
+        for (int p = 0; p < 64; ++p) {
+            char timestep[64], position[96];
+            std::snprintf(timestep, sizeof timestep, "md.timestep=%.17g", dt);
+            std::snprintf(position, sizeof position, "grain.1.position=[%.17g, 0.0]",
+                          0.5 + 100.0 * dt + dt * p / 64.0);
+            const Impact<2> r = measure_impact(
+                load<2>("collision/equal_2d.toml", {timestep, restitution_override(e),
+                                                    "grain.0.position=[-0.5, 0.0]", position}));
+            lo = std::min(lo, r.restitution / e - 1.0);
+            hi = std::max(hi, r.restitution / e - 1.0);
+        }
+        if (print) {
+            std::printf("e_N = %.1f, τ_c/Δt = %6.1f: e_N error in [%+.2e, %+.2e]\n", e, steps, lo,
+                        hi);
+        }
+        return hi - lo;
+    };
+    for (double e : {1.0, 0.9, 0.5, 0.1}) {
+        for (double steps : {50.0, 50.5, 100.0, 100.5, 200.0, 200.5}) {
+            spread(e, steps, true);
         }
     }
+    const double damped = spread(0.5, 50.5, false) / spread(0.5, 100.5, false);
+    const double elastic = spread(1.0, 50.5, false) / spread(1.0, 100.5, false);
+    CHECK(damped > 1.6);
+    CHECK(damped < 2.4);
+    CHECK(elastic > 3.2);
+    CHECK(elastic < 4.8);
 }
 
 // e_N = 0 makes the dashpot critical (ζ = 1): the damped τ_c is infinite and md steps at

@@ -56,8 +56,8 @@ Scene<3> mixed_3d_scene() {
     s.law.friction = 0.5;
     s.law.restitution = 0.3;
     s.md.timestep = 2e-4;
-    s.duration = 300 * s.md.timestep;
-    s.output_interval = 60 * s.md.timestep;
+    s.duration = 200 * s.md.timestep;
+    s.output_interval = 40 * s.md.timestep;
     s.box.defined = true;
     s.box.lower = Vec<3>(0.0, 0.0, -1.0);
     s.box.upper = Vec<3>(side * spacing, side * spacing, side * spacing + 1.0);

@@ -22,8 +22,8 @@ def write(path, dimension, per_side, header, law, timestep, seed):
     length = per_side * SPACING
     lines = header + [
         f"dimension = {dimension}",
-        f"duration = {300 * timestep:.6g}",
-        f"output_interval = {60 * timestep:.6g}",
+        f"duration = {200 * timestep:.6g}",
+        f"output_interval = {40 * timestep:.6g}",
         "gravity = [" + ", ".join(["0.0"] * (dimension - 1) + ["-1.0"]) + "]",
         "",
         "grain = [",
