@@ -175,15 +175,17 @@ TEST_CASE("md collision: unequal grains, the pair's reduced mass", "[solvers][md
     }
 }
 
-// A sliding impact of grains of radii R_0 = 1/2 and R_1 = 1, normal along x, slip along y: the
-// friction force is μ k_n h along −y on grain 1 (and +y on grain 0) during the whole contact, so
+// A sliding impact of grains of radii R_0 = 1/2 and R_1 = 1, normal along x half-way through
+// the contact, slip along y: the friction force is μ k_n h along −y on grain 1 (and +y on
+// grain 0) during the whole contact, so
 //   J_t = μ ∫ k_n h dt = μ J_n = 2 μ m* u_n        (e_N = 1: no dashpot term in J_n)
 //   Δv_0,y = +J_t/m_0,  Δv_1,y = −J_t/m_1,  I_0 Δω_0 = a_0 J_t,  I_1 Δω_1 = a_1 J_t  (ω about z)
-// with lever arms a_i = R_i − h/2. Tolerances: J_t to 0.5 % (the O(Δt²) error of the impulse,
-// measured 1e-4, and the turn of the normal, 1e-4 rad); the ratio of the two torques' impulses
-// a_0/a_1 = R_0/R_1 to 1e-4 (it differs from R_0/R_1 by h_max/(2R) ≈ 3e-5 at most); momentum
-// and angular momentum to round-off (each step's force pair is equal and opposite, and
-// a_0 + a_1 = |ℓ|: the torques balance the moment of the pair of forces exactly).
+// with lever arms a_i = R_i − h/2. Tolerances: J_t to 1e-3 (measured 1e-4: the O(Δt²) error of
+// the impulse; the normal turns from −5e-5 to +5e-5 rad, whose effect on the y impulse cancels
+// to first order); the ratio of the two torques' impulses a_0/a_1 = R_0/R_1 to 1e-4 (it differs
+// from R_0/R_1 by h_max/(2R) ≈ 3e-5 at most; measured 1e-5); momentum and angular momentum to
+// round-off (each step's force pair is equal and opposite, and a_0 + a_1 = |ℓ|: the torques
+// balance the moment of the pair of forces exactly).
 template <int D>
 void check_oblique(const Scene<D>& scene) {
     const Impact<D> r = measure_impact(scene);
@@ -204,11 +206,11 @@ void check_oblique(const Scene<D>& scene) {
     const double l0 = scene.grains.inertia[0] * spin_z(b.angular_velocity[0]);
     const double l1 = scene.grains.inertia[1] * spin_z(b.angular_velocity[1]);
     INFO("J_t = " << jt << ", grain 0: " << l0 / r0 << ", grain 1: " << l1 / r1);
-    CHECK(relative_error(l0 / r0, jt) < 5e-3);
-    CHECK(relative_error(l1 / r1, jt) < 5e-3);
+    CHECK(relative_error(l0 / r0, jt) < 1e-3);
+    CHECK(relative_error(l1 / r1, jt) < 1e-3);
     CHECK(relative_error((l0 / r0) / (l1 / r1), 1.0) < 1e-4);
-    CHECK(relative_error(m0 * (b.velocity[0].y() - a.velocity[0].y()), jt) < 5e-3);
-    CHECK(relative_error(-m1 * (b.velocity[1].y() - a.velocity[1].y()), jt) < 5e-3);
+    CHECK(relative_error(m0 * (b.velocity[0].y() - a.velocity[0].y()), jt) < 1e-3);
+    CHECK(relative_error(-m1 * (b.velocity[1].y() - a.velocity[1].y()), jt) < 1e-3);
     // Still sliding at the end: the slip has only slowed down.
     CHECK((b.velocity[1] - b.velocity[0]).y() - spin_z(b.angular_velocity[1]) * r1 -
               spin_z(b.angular_velocity[0]) * r0 >

@@ -194,11 +194,11 @@ TEST_CASE("md energy: the balance of a grain on a conveyor belt converges once t
 }
 
 // Known defect (validation/md/energy/README.md): with friction, md's energy_balance is first
-// order, not the O(Δt²) solvers/md/md_forces.hpp states. While a contact slides and its normal
-// force changes, the friction dissipation is counted as ‖F_T‖ ‖F_trial − F_T‖/k_t, which differs
-// from the work the slip does minus the change of the spring energy by
-// ½ ΔF s Δt + ΔF²/(2 k_t) a step (ΔF the change of the Coulomb bound, s the slip speed): O(Δt²)
-// a step, O(Δt) over a run. Measured on the conveyor (2D, linear): the final balance error,
+// order, not the O(Δt²) solvers/md/md_forces.hpp states. By analysis: while a contact slides and
+// its normal force changes, the friction dissipation is counted as ‖F_T‖ ‖F_trial − F_T‖/k_t,
+// which differs from the work the slip does minus the change of the spring energy by terms
+// ½ ΔF s Δt and ΔF²/(2 k_t) a step (ΔF the change of the Coulomb bound, s the slip speed):
+// O(Δt²) a step, O(Δt) over a run. Measured on the conveyor (2D, linear): the final balance error,
 // 9.5e-4, 3.6e-4, 1.6e-4 at τ_c/100, /200, /400, falls by 2.65 then 2.3 (second order: 4).
 TEST_CASE("md energy: with friction the balance converges at second order (known defect)",
           "[solvers][md][validation][!shouldfail]") {
