@@ -7,7 +7,9 @@
 
 namespace grains {
 
-std::vector<std::string> method_names() { return {"free", "md"}; }
+std::vector<std::string> method_names() {
+    return {"free", "md"};
+}
 
 std::string method_summary(const std::string& name) {
     if (name == "free") {

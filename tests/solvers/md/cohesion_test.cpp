@@ -3,7 +3,10 @@
 // (PHYSICS.md §1; validation/md/cohesion/README.md).
 #include "tests/solvers/md/md_validation_support.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
 
 using namespace grains;
 using namespace grains::md_validation;
@@ -17,9 +20,9 @@ double overlap(const Scene<2>& scene, const State<2>& s) {
 
 // A pair at rest overlapping by h_0/2 settles to h_0. The damped oscillation about h_0 (linear
 // stiffness K_N/2 there, damping ratio ζ√2 ≈ 0.30 for e_N = 0.5) decays as e^{−ζ√2 ω t}, by
-// ≈ e^{−35} over the run; the discrete equilibrium is exact (the force vanishes at h_0 whatever
-// Δt), so h ends at h_0 to round-off: asserted to 1e-9 relative. The velocities are asserted
-// below 1e-9 of the initial oscillation's speed scale h_0 ω.
+// e^{−24} (wall, m* = m) to e^{−35} (equal disks) over the run; the discrete equilibrium is exact
+// (the force vanishes at h_0 whatever Δt), so h ends at h_0 to round-off: asserted to 1e-9
+// relative. The velocities are asserted below 1e-9 of the initial oscillation's speed scale h_0 ω.
 void check_settle(const std::string& file, double d_star) {
     const Scene<2> scene = load<2>(file);
     const double h0 = d_star * std::pow(scene.law.cohesion / scene.law.kn, 2);

@@ -3,9 +3,12 @@
 // oblique sliding impact that checks the lever arms (validation/md/collision/README.md).
 #include "tests/solvers/md/md_validation_support.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
+#include <vector>
 
 using namespace grains;
 using namespace grains::md_validation;
@@ -215,7 +218,7 @@ void check_oblique(const Scene<D>& scene) {
     CHECK((b.velocity[1] - b.velocity[0]).y() - spin_z(b.angular_velocity[1]) * r1 -
               spin_z(b.angular_velocity[0]) * r0 >
           0.5);
-    // Round-off: a few ulps of the largest term, per step (≈ 300 steps).
+    // Round-off: a few ulps of the largest term a step, over ≈ 170 steps (measured: exactly 0).
     const double p_scale = m0 * a.velocity[0].norm() + m1 * a.velocity[1].norm();
     CHECK((momentum(scene, b) - momentum(scene, a)).norm() < 1e-13 * p_scale);
     const double l_scale = p_scale * 2.0 + std::abs(l0) + std::abs(l1);
@@ -283,6 +286,7 @@ TEST_CASE("md collision: e_N within 0.5 % whatever the phase of the contact star
     INFO("largest e_N error over the phases of the contact start: " << worst);
     CHECK(worst < 5e-3);
 }
+
 // The table of validation/md/collision/README.md: the range of the e_N error as the contact
 // start moves across one step (64 phases), at whole and half-integer τ_c/Δt. Its assertions
 // say what the table shows: for e_N = 0.5 the range halves when Δt halves (first order, the

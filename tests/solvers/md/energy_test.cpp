@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 using namespace grains;
 using namespace grains::md_validation;
@@ -62,15 +63,14 @@ std::vector<Balance> halvings(const std::string& file, const std::string& fricti
     std::vector<Balance> out;
     for (double fraction : {0.02, 0.01, 0.005}) {
         out.push_back(balance_run<D>(file, fraction, friction));
-        INFO(file << " at τ_c × " << fraction << ": largest balance error " << out.back().largest
-                  << ", final " << out.back().final);
+        UNSCOPED_INFO(file << " at τ_c × " << fraction << ": largest balance error "
+                           << out.back().largest << ", final " << out.back().final);
     }
     return out;
 }
 
 // One head-on collision: the dissipation D that md counts, against (1 − e_N²) of the relative
 // kinetic energy and against the kinetic energy actually lost.
-template <int D>
 struct Collision {
     double dissipated = 0.0;
     double nominal = 0.0; // (1 − e_N²) E_rel
@@ -80,8 +80,8 @@ struct Collision {
 // The same with the contact start moved by `shift` of a step (grain 1, or the grain on the
 // wall, placed further by shift × Δt × approach speed).
 template <int D>
-Collision<D> one_collision(const std::string& file, double e, double fraction = 0.02,
-                           double shift = 0.0) {
+Collision one_collision(const std::string& file, double e, double fraction = 0.02,
+                        double shift = 0.0) {
     std::vector<std::string> overrides = {"law.restitution=" + std::to_string(e),
                                           "md.timestep_fraction=" + std::to_string(fraction)};
     const Scene<D> probe = load<D>(file, overrides);
@@ -113,7 +113,7 @@ template <int D>
 double largest_accounting_error(const std::string& file, double e, double fraction) {
     double largest = 0.0;
     for (int k = 0; k < 8; ++k) {
-        const Collision<D> c = one_collision<D>(file, e, fraction, k / 8.0);
+        const Collision c = one_collision<D>(file, e, fraction, k / 8.0);
         largest = std::max(largest, std::abs(c.dissipated - c.lost) / c.dissipated);
     }
     return largest;
@@ -132,7 +132,7 @@ TEST_CASE("md energy: one collision dissipates (1 - e_N^2) of the relative kinet
           "[solvers][md][validation]") {
     auto check = [&]<int D>(const std::string& file) {
         for (double e : {0.9, 0.5, 0.1}) {
-            const Collision<D> c = one_collision<D>(file, e);
+            const Collision c = one_collision<D>(file, e);
             INFO(file << ", e_N = " << e << ": D = " << c.dissipated
                       << ", (1 − e²) E_rel = " << c.nominal << ", lost " << c.lost);
             CHECK(relative_error(c.dissipated, c.nominal) < 1e-2);

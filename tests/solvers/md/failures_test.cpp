@@ -3,12 +3,10 @@
 // (refused unless allowed), through the grains program (validation/md/failures/README.md).
 #include "tests/solvers/md/md_validation_support.hpp"
 
-#include "core/observables.hpp"
 #include "core/run_reader.hpp"
 
 #include <cmath>
 #include <numbers>
-#include <regex>
 
 using namespace grains;
 using namespace grains::md_validation;
@@ -24,7 +22,11 @@ double number_after(const std::string& text, const std::string& label) {
     if (at == std::string::npos) {
         return std::nan("");
     }
-    return std::stod(text.substr(at + label.size()));
+    try {
+        return std::stod(text.substr(at + label.size()));
+    } catch (const std::exception&) {
+        return std::nan("");
+    }
 }
 
 void remove_run(const std::filesystem::path& h5) {
@@ -41,14 +43,14 @@ TEST_CASE("md failures: a diverging run stops with exit code 2 and keeps its val
     INFO(o.err);
     CHECK(o.code == 2);
     // "md diverged at step 10 (t = 0.5): grain 0 would move by 31.8 diameters in one step…"
-    std::smatch m;
-    REQUIRE(std::regex_search(o.err, m,
-                              std::regex("at step ([0-9]+) \\(t = ([0-9.e+-]+)\\): "
-                                         "grain ([0-9]+) would move by ([0-9.e+]+)")));
-    const int step = std::stoi(m[1]);
-    const double time = std::stod(m[2]);
-    const int grain = std::stoi(m[3]);
-    const double diameters = std::stod(m[4]);
+    const double step = number_after(o.err, "diverged at step ");
+    const double time = number_after(o.err, "(t = ");
+    const double grain = number_after(o.err, "): grain ");
+    const double diameters = number_after(o.err, " would move by ");
+    REQUIRE(std::isfinite(step));
+    REQUIRE(std::isfinite(time));
+    REQUIRE(std::isfinite(grain));
+    REQUIRE(std::isfinite(diameters));
     const double dt = 0.05;
     // The disks touch at t = 0.45, between steps 9 and 10: step 10 is the first in contact.
     CHECK(step == 10);

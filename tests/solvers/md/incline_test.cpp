@@ -10,7 +10,9 @@
 // out to ≈ 1e-4. Measured errors are below 1.5e-4 (README).
 #include "tests/solvers/md/md_validation_support.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 using namespace grains;
 using namespace grains::md_validation;
