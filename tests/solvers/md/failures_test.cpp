@@ -42,7 +42,7 @@ TEST_CASE("md failures: a diverging run stops with exit code 2 and keeps its val
     const CliOutcome o = run_cli("run " + too_large + " --method md --quiet --out " + out.string());
     INFO(o.err);
     CHECK(o.code == 2);
-    // "md diverged at step 10 (t = 0.5): grain 0 would move by 31.8 diameters in one step…"
+    // "md diverged at step 11 (t = 0.55): grain 0 would move by 31.8 diameters in one step…"
     const double step = number_after(o.err, "diverged at step ");
     const double time = number_after(o.err, "(t = ");
     const double grain = number_after(o.err, "): grain ");
@@ -52,8 +52,9 @@ TEST_CASE("md failures: a diverging run stops with exit code 2 and keeps its val
     REQUIRE(std::isfinite(grain));
     REQUIRE(std::isfinite(diameters));
     const double dt = 0.05;
-    // The disks touch at t = 0.45, between steps 9 and 10: step 10 is the first in contact.
-    CHECK(step == 10);
+    // The disks touch at t = 0.45, between steps 9 and 10: the configuration at t = 0.5 (after
+    // step 10) is the first in contact, and its force is what step 11 (to t = 0.55) would apply.
+    CHECK(step == 11);
     CHECK(time == Approx(step * dt).epsilon(1e-6));
     CHECK(grain >= 0);
     CHECK(grain <= 1);
@@ -61,10 +62,12 @@ TEST_CASE("md failures: a diverging run stops with exit code 2 and keeps its val
 
     const RunReader reader(out);
     CHECK(reader.status().rfind("failed: ", 0) == 0);
-    CHECK(reader.status().find("step 10") != std::string::npos);
-    // Frames at t = 0, 0.1, …, 0.4, before the failing step; each one readable and finite, on
-    // the free-flight trajectory (no contact yet).
-    REQUIRE(reader.frame_count() == 5);
+    CHECK(reader.status().find("step 11") != std::string::npos);
+    // Frames at t = 0, 0.1, …, 0.5, written before the failing step; each one readable and
+    // finite, its positions on the free-flight trajectory. The last one (t = 0.5) is the first
+    // configuration in contact: its velocities carry the half kick of the huge contact force, so
+    // the kinetic energy of free flight holds for the first five only.
+    REQUIRE(reader.frame_count() == 6);
     REQUIRE(reader.series_length() == reader.frame_count());
     const std::vector<double> kinetic = reader.read_series("kinetic_energy");
     for (std::size_t k = 0; k < reader.frame_count(); ++k) {
@@ -79,7 +82,9 @@ TEST_CASE("md failures: a diverging run stops with exit code 2 and keeps its val
         }
         CHECK(s.position[0].x() == Approx(-0.95 + s.time).margin(1e-12));
         CHECK(std::isfinite(kinetic[k]));
-        CHECK(kinetic[k] == Approx(std::numbers::pi / 4).epsilon(1e-12)); // 2 × m v²/2
+        if (k < 5) {
+            CHECK(kinetic[k] == Approx(std::numbers::pi / 4).epsilon(1e-12)); // 2 × m v²/2
+        }
     }
     remove_run(out);
 }
