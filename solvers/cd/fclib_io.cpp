@@ -172,16 +172,19 @@ FclibProblem read_fclib(const std::filesystem::path& path) {
     if (ldlt.info() != Eigen::Success) {
         bad(path, "M is not symmetric positive definite (sparse Cholesky failed)");
     }
-    // W = Hᵀ M⁻¹ H and q = Hᵀ M⁻¹ f + w.
-    const Eigen::MatrixXd MinvH = ldlt.solve(Eigen::MatrixXd(H));
-    const Eigen::MatrixXd W = Eigen::MatrixXd(H.transpose()) * MinvH;
+    // W = Hᵀ M⁻¹ H and q = Hᵀ M⁻¹ f + w, sparse throughout: M⁻¹ H and W keep the sparsity of
+    // H (a contact touches two bodies), where dense products would cost dofs · rows² (14 GFlop
+    // and 100 MB for the 356 contacts and 2000 bodies of Spheres-i099).
+    const Eigen::SparseMatrix<double> MinvH = ldlt.solve(H);
+    const Eigen::SparseMatrix<double> W = H.transpose() * MinvH;
     const Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(g->f, dofs);
     const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(g->w, rows);
     const Eigen::VectorXd q = H.transpose() * ldlt.solve(f) + w;
-    for (int r = 0; r < rows; ++r) {
-        for (int c = 0; c < rows; ++c) {
-            if (W(r, c) != 0.0) {
-                out.W.push_back({r, c, W(r, c)});
+    for (int c = 0; c < W.outerSize(); ++c) {
+        for (Eigen::SparseMatrix<double>::InnerIterator it(W, c); it; ++it) {
+            if (it.value() != 0.0) {
+                out.W.push_back(
+                    {static_cast<int>(it.row()), static_cast<int>(it.col()), it.value()});
             }
         }
     }
