@@ -47,6 +47,10 @@ class ContactDynamics final : public Method<D> {
 
     double timestep() const { return dt_; }
     const cd::SolverStats& last_solve() const { return last_; }
+    // The solver of the steps that follow (a run's is `[cd] solver`): with a copy of the method
+    // and its state, two solvers can be compared on the very same step problem, warm start
+    // included.
+    void set_solver(cd::SolverKind kind) { settings_.kind = kind; }
 
   private:
     void step(State<D>& state);

@@ -130,7 +130,7 @@ std::vector<Bounce> check_drop(double e, double duration) {
 
 } // namespace
 
-TEST_CASE("cd collision: post-collision velocities exact for e_N = 0, 0.5, 1",
+TEST_CASE("cd collision: post-collision velocities exact for e_N = 0 and 0.5 and 1",
           "[solvers][cd][validation]") {
     for (const double e : {0.0, 0.5, 1.0}) {
         check_pair<2>("collision/pair_2d.toml", e);

@@ -83,7 +83,7 @@ TEST_CASE("fclib LMGC PerioBox: nsgs sweeps as the reference", "[solvers][cd][fc
     check_file("LMGC_100_PR_PerioBox-i00361-60-03000", 60, {{1e-4, 1}, {1e-6, 3}, {1e-8, 34}});
 }
 
-TEST_CASE("fclib spheres-in-a-box: 1e-4 as the reference, then stalls near 1e-5",
+TEST_CASE("fclib spheres-in-a-box: 1e-4 as the reference then stalls near 1e-5",
           "[solvers][cd][fclib][validation]") {
     // Reference: stalls near 10⁻⁵; after 2000 sweeps the residual is 1.0e-5.
     check_file("spheres-in-a-box-98-i10000-256-10", 256, {{1e-4, 754}}, 1e-6, 2000);

@@ -1,0 +1,104 @@
+// validation/cd/pile: the step problems of a settled pile of 1000 polydisperse disks (2D) or
+// spheres (3D) in a box of walls, solved by nsgs and by apgd from the same state and the same
+// warm start (a copy of the method; validation/cd/README.md).
+//
+// Frictionless (μ = 0), the forces of the step problem are unique: its Delassus operator
+// restricted to the normal components is H M⁻¹ Hᵀ, positive definite when the contact normals
+// are independent, as they are in a pile that is not rigid without friction (fewer contacts
+// than 2N, 3N degrees of freedom). Two solutions that both meet the residual τ then differ by
+// at most 2 τ scale / λ_min; the tests assert the relative difference of the force vectors
+// below 1e-5 (measured figures and the λ_min estimate in the README).
+#include "tests/solvers/cd/cd_validation_support.hpp"
+
+#include <cmath>
+
+using namespace grains;
+using namespace grains::cd_validation;
+
+namespace {
+
+template <int D>
+std::vector<Vec<D>> forces(const ContactDynamics<D>& cd, const State<D>& s) {
+    FrameContacts<D> c;
+    cd.contacts(s, c);
+    return c.force;
+}
+
+struct Outcome {
+    cd::SolverStats nsgs, apgd;
+    double force_difference = 0.0; // ‖F_nsgs − F_apgd‖ / ‖F_nsgs‖
+    int energy_rises = 0;
+};
+
+// `warm` nsgs steps from the settled state (the energy checked at each), then one more step by
+// each solver from copies of the method and state.
+template <int D>
+Outcome compare(const std::vector<std::string>& overrides, int warm) {
+    const Scene<D> scene =
+        load<D>(D == 2 ? "pile/settled_2d.toml" : "pile/settled_3d.toml", overrides);
+    ContactDynamics<D> cd(scene);
+    State<D> s = scene.initial;
+    cd.start(s);
+    EnergyWatch<D> watch(scene, cd, s);
+    for (int k = 0; k < warm; ++k) {
+        watch.step();
+    }
+    ContactDynamics<D> other = cd;
+    State<D> t = s;
+    other.set_solver(cd::SolverKind::apgd);
+    watch.step();
+    step_once(other, t);
+    Outcome o{cd.last_solve(), other.last_solve(), 0.0, watch.rises()};
+    const std::vector<Vec<D>> a = forces(cd, s), b = forces(other, t);
+    REQUIRE(a.size() == b.size());
+    double d2 = 0.0, f2 = 0.0;
+    for (std::size_t c = 0; c < a.size(); ++c) {
+        d2 += (a[c] - b[c]).squaredNorm();
+        f2 += a[c].squaredNorm();
+    }
+    o.force_difference = std::sqrt(d2 / f2);
+    WARN(D << "D, " << overrides[0] << ", " << warm << " warm steps: nsgs " << o.nsgs.iterations
+           << " sweeps to " << o.nsgs.residual << ", apgd " << o.apgd.iterations
+           << " iterations to " << o.apgd.residual << "; force difference " << o.force_difference
+           << "; energy rises " << o.energy_rises);
+    return o;
+}
+
+template <int D>
+void check_frictionless(int warm) {
+    const Outcome o = compare<D>({"law.friction=0", "cd.max_iterations=50000"}, warm);
+    CHECK(o.nsgs.converged);
+    CHECK(o.apgd.converged);
+    CHECK(o.force_difference < 1e-5);
+    CHECK(o.energy_rises == 0);
+}
+
+} // namespace
+
+TEST_CASE("cd pile 2D: on a frictionless step nsgs and apgd reach 1e-8 with the same forces",
+          "[solvers][cd][validation][pile]") {
+    // One nsgs step first, so that both start from its percussions (a cd step's warm start):
+    // from r = 0, apgd needs more than 5·10⁴ iterations (README).
+    check_frictionless<2>(1);
+}
+
+TEST_CASE("cd pile 2D: on a frictional step after 10 steps nsgs reaches 1e-8",
+          "[.][long][solvers][cd][validation][pile]") {
+    const Outcome o = compare<2>({"law.friction=0.3", "cd.max_iterations=50000"}, 10);
+    CHECK(o.nsgs.converged);
+    CHECK(o.energy_rises == 0);
+}
+
+// Known limitation (README): from the same warm start apgd stalls near 8e-7 on the frictional
+// step (its Coulomb correction is a heuristic without convergence proof). Passes while it does,
+// fails once apgd reaches the tolerance: then drop the tag.
+TEST_CASE("cd pile 2D: on a frictional step after 10 steps apgd reaches 1e-8",
+          "[.][long][!shouldfail][solvers][cd][validation][pile]") {
+    const Outcome o = compare<2>({"law.friction=0.3", "cd.max_iterations=50000"}, 10);
+    CHECK(o.apgd.converged);
+}
+
+TEST_CASE("cd pile 2D: on a frictionless step from r = 0 nsgs and apgd reach 1e-8",
+          "[.][long][solvers][cd][validation][pile]") {
+    check_frictionless<2>(0);
+}
