@@ -45,15 +45,22 @@
 
 namespace grains {
 
-// What the contact loop reads of a grain, packed (a hot array, Box2D's b2BodyState): 128 bytes
-// in 3D, two cache lines per neighbour instead of one per field.
-//   x        position
-//   v, w     velocity and spin of the half step, v_{k−1/2}: (x_k − x_{k−1})/Δt
-//   v_end,   the estimate v_{k−1/2} + F_{k−1} Δt/2m of the velocity at t_k (O(Δt²)), w_end alike
+// What the contact loop reads of a grain, in two hot arrays (Box2D's b2BodyState, split once
+// more by what each candidate pair needs):
+//   MdSphere  x, radius: all that the overlap test of a candidate pair reads — 32 bytes in 3D,
+//             so that the positions of 3·10⁴ grains stay in a 1 MB cache while the Verlet
+//             list's mostly open candidates are tested;
+//   MdBody    the velocities, read only by touching pairs and by the integrator:
+//     v, w    velocity and spin of the half step, v_{k−1/2}: (x_k − x_{k−1})/Δt
+//     v_end,  the estimate v_{k−1/2} + F_{k−1} Δt/2m of the velocity at t_k (O(Δt²)), w_end alike
 template <int D>
-struct MdBody {
+struct MdSphere {
     Vec<D> x;
     double radius;
+};
+
+template <int D>
+struct MdBody {
     Vec<D> v;
     Vec<D> v_end;
     Spin<D> w;
@@ -63,6 +70,7 @@ struct MdBody {
 // Per-grain arrays of md other than the hot ones (n entries each).
 template <int D>
 struct MdGrains {
+    std::vector<MdSphere<D>> sphere;
     std::vector<MdBody<D>> body;
     std::vector<double> inverse_mass;    // 0 for fixed grains
     std::vector<double> inverse_inertia; // 0 for fixed grains
@@ -100,6 +108,7 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
                               MdContacts<D>& contacts, VerletList<D>& list) {
     ContactNetwork<D>& network = list.network();
     const std::size_t n = grains.body.size();
+    const MdSphere<D>& si = grains.sphere[i];
     const MdBody<D>& bi = grains.body[i];
     const double inverse_mass = grains.inverse_mass[i];
     const bool i_free = inverse_mass > 0.0;
@@ -117,11 +126,13 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
         Vec<D> nrm;
         double h;
         const MdBody<D>* bj = nullptr;
+        double rj = 0.0;
         Vec<D> vj, vj_end;
         if (!wall) {
-            bj = &grains.body[j];
-            const Vec<D> l = bj->x + list.offset[list.shift[c]] - bi.x;
-            const double reach = bi.radius + bj->radius;
+            const MdSphere<D>& sj = grains.sphere[j];
+            const Vec<D> l = sj.x + list.offset[list.shift[c]] - si.x;
+            rj = sj.radius;
+            const double reach = si.radius + rj;
             const double l2 = l.squaredNorm();
             if (l2 >= reach * reach) {
                 if (status[c] != ContactStatus::open) {
@@ -134,12 +145,13 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
             const double dist = std::sqrt(l2);
             nrm = l / dist;
             h = reach - dist;
+            bj = &grains.body[j];
             vj = bj->v;
             vj_end = bj->v_end;
         } else {
             const std::size_t w = j - n;
             const Wall<D>& wl = scene.walls[w];
-            h = bi.radius - (bi.x - state.wall_point[w]).dot(wl.normal);
+            h = si.radius - (si.x - state.wall_point[w]).dot(wl.normal);
             if (h <= 0.0) {
                 if (status[c] != ContactStatus::open) {
                     status[c] = ContactStatus::open;
@@ -153,8 +165,8 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
         }
         const Spin<D> wj = wall ? zero_spin<D>() : bj->w;
         const Spin<D> wj_end = wall ? zero_spin<D>() : bj->w_end;
-        const double ai = bi.radius - 0.5 * h;
-        const double aj = wall ? 0.0 : bj->radius - 0.5 * h;
+        const double ai = si.radius - 0.5 * h;
+        const double aj = wall ? 0.0 : rj - 0.5 * h;
         const Vec<D> vci = bi.v + cross(bi.w, nrm) * ai; // v_i + ω_i × (a_i n)
         const Vec<D> vcj = vj - cross(wj, nrm) * aj;     // v_j + ω_j × (−a_j n)
         const Vec<D> u = vcj - vci;

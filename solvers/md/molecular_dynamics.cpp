@@ -49,11 +49,12 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
         }
     }
     const std::size_t n = scene.grain_count();
+    grains_.sphere.resize(n);
     grains_.body.resize(n);
     grains_.inverse_mass.resize(n);
     grains_.inverse_inertia.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        grains_.body[i].radius = 0.5 * scene.grains.diameter[i];
+        grains_.sphere[i].radius = 0.5 * scene.grains.diameter[i];
         const bool fixed = scene.grains.fixed[i] != 0;
         grains_.inverse_mass[i] = fixed ? 0.0 : 1.0 / scene.grains.mass[i];
         grains_.inverse_inertia[i] = fixed ? 0.0 : 1.0 / scene.grains.inertia[i];
@@ -78,7 +79,7 @@ void MolecularDynamics<D>::start(State<D>& state) {
     state.time = 0.0;
     for (std::size_t i = 0; i < state.size(); ++i) {
         MdBody<D>& b = grains_.body[i];
-        b.x = state.position[i];
+        grains_.sphere[i].x = state.position[i];
         b.v = b.v_end = state.velocity[i];
         b.w = b.w_end = state.angular_velocity[i];
     }
@@ -138,14 +139,15 @@ void MolecularDynamics<D>::update(State<D>& state) {
             b.v_end = b.v + (0.5 * dt * inverse_mass) * force;
             b.w_end = b.w + (0.5 * dt * inverse_inertia) * torque;
             // More than a diameter in one step, or anything not finite, is a divergence.
-            const double d = 2.0 * b.radius;
+            const double d = 2.0 * grains_.sphere[i].radius;
             if (!finite<D>(force) || !finite_spin(b.w) || !((b.v * dt).squaredNorm() <= d * d)) {
                 bad = std::min(bad, i);
             }
         }
-        b.x += dt * b.v;
+        Vec<D>& x = grains_.sphere[i].x;
+        x += dt * b.v;
         state.orientation[i] = rotated(state.orientation[i], b.w, dt);
-        max2 = std::max(max2, (b.x - list_.reference()[i]).squaredNorm());
+        max2 = std::max(max2, (x - list_.reference()[i]).squaredNorm());
     }
     max_displacement2_ = max2;
     if (bad < n) {
@@ -156,11 +158,12 @@ void MolecularDynamics<D>::update(State<D>& state) {
 template <int D>
 void MolecularDynamics<D>::check_divergence(const State<D>& state, std::size_t i) const {
     const MdBody<D>& b = grains_.body[i];
+    const double radius = grains_.sphere[i].radius;
     const Vec<D>& force = grains_.force[i];
     throw RunFailure("md diverged at step " + std::to_string(step_ + 1) +
                      " (t = " + g(state.time + model_.timestep) + "): grain " + std::to_string(i) +
                      (finite<D>(force)
-                          ? " would move by " + g(b.v.norm() * model_.timestep / (2 * b.radius)) +
+                          ? " would move by " + g(b.v.norm() * model_.timestep / (2 * radius)) +
                                 " diameters in one step (|F| = " + g(force.norm()) + ")"
                           : " has a non-finite force") +
                      "; the time step may be too large or the grains too soft");
@@ -171,7 +174,7 @@ void MolecularDynamics<D>::synchronise(State<D>& state) const {
     const double half = 0.5 * model_.timestep;
     for (std::size_t i = 0; i < grains_.body.size(); ++i) {
         const MdBody<D>& b = grains_.body[i];
-        state.position[i] = b.x;
+        state.position[i] = grains_.sphere[i].x;
         if (started_) {
             Vec<D> force;
             Spin<D> torque;
@@ -190,11 +193,11 @@ void MolecularDynamics<D>::rebuild(State<D>& state) {
     const std::size_t n = state.size();
     positions_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        positions_[i] = grains_.body[i].x;
+        positions_[i] = grains_.sphere[i].x;
     }
     list_.rebuild(positions_, state);
     for (std::size_t i = 0; i < n; ++i) {
-        grains_.body[i].x = positions_[i];
+        grains_.sphere[i].x = positions_[i];
     }
     list_.network().carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
     list_.network().carry(contacts_.torque_j, zero_spin<D>());
@@ -223,7 +226,7 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
         const ContactKey& key = keys[k];
         const std::uint32_t i = key.i, j = key.j;
         const bool wall = j >= n;
-        const double ri = grains_.body[i].radius;
+        const double ri = grains_.sphere[i].radius;
         double inverse_mass_sum = grains_.inverse_mass[i];
         double r_star, d_star;
         hertz_mindlin::Material other = md.grain_material;
@@ -234,7 +237,7 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
                 other = md.wall_material[j - n];
             }
         } else {
-            const double rj = grains_.body[j].radius;
+            const double rj = grains_.sphere[j].radius;
             inverse_mass_sum += grains_.inverse_mass[j];
             r_star = ri * rj / (ri + rj);
             d_star = 2.0 * d[i] * d[j] / (d[i] + d[j]);
@@ -279,12 +282,18 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
 template <int D>
 void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const {
     // Grain i's own share, summed by the contact loop, then the shares of the contacts where it
-    // is the second body, in ascending contact order.
+    // is the second body, in ascending contact order. Most candidates of a Verlet list are open:
+    // their status (one byte a contact, an array that stays in cache) is read first, so that
+    // only touching contacts fetch their force and torque (48 bytes each, scattered).
     force = grains_.force[i];
     torque = grains_.torque[i];
     const std::span<const Vec<D>> f = list_.network().force();
+    const std::span<const ContactStatus> status = list_.network().status();
     for (std::uint32_t k = list_.j_first[i]; k < list_.j_first[i + 1]; ++k) {
         const std::uint32_t c = list_.j_contacts[k];
+        if (status[c] == ContactStatus::open) {
+            continue;
+        }
         force += f[c];
         torque += contacts_.torque_j[c];
     }
@@ -303,10 +312,10 @@ double MolecularDynamics<D>::elastic_energy(const State<D>& state) const {
         if (status[c] == ContactStatus::open) {
             continue;
         }
-        const MdBody<D>& bi = grains_.body[keys[c].i];
+        const MdSphere<D>& bi = grains_.sphere[keys[c].i];
         double h;
         if (keys[c].j < n) {
-            const MdBody<D>& bj = grains_.body[keys[c].j];
+            const MdSphere<D>& bj = grains_.sphere[keys[c].j];
             h = bi.radius + bj.radius - (bj.x + list_.offset[list_.shift[c]] - bi.x).norm();
         } else {
             const std::size_t w = keys[c].j - n;
@@ -381,10 +390,10 @@ void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out
         out.shift.push_back(shift);
         out.normal.push_back(contacts_.normal[c]);
         out.force.push_back(force[c]);
-        const MdBody<D>& bi = grains_.body[key.i];
+        const MdSphere<D>& bi = grains_.sphere[key.i];
         double gap;
         if (key.j < n) {
-            const MdBody<D>& bj = grains_.body[key.j];
+            const MdSphere<D>& bj = grains_.sphere[key.j];
             gap = (bj.x + list_.offset[list_.shift[c]] - bi.x).norm() - bi.radius - bj.radius;
         } else {
             const std::size_t w = key.j - n;
