@@ -9,7 +9,8 @@
 // k_t = 2/7 k_n, μ = 0.5, e_N = 0.7; Δt = 10⁻⁴ (≈ τ_c/50). The grains are numbered in lattice
 // order (spatially coherent, as a data file of a packing usually is) unless --shuffle numbers
 // them at random (a worst case for caches). Each size runs 50 untimed steps, then `steps` timed
-// ones (fewer above 10⁵ grains); the figure is the median of three timed runs.
+// ones (fewer above 10⁵ grains); the figures are the medians of three timed runs: wall-clock
+// and process CPU time per particle-step (all threads' CPU time summed).
 #include "core/scene.hpp"
 #include "solvers/md/molecular_dynamics.hpp"
 
@@ -20,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -78,40 +80,59 @@ Scene<D> packing(std::size_t target, bool shuffle) {
     return s;
 }
 
+// CPU seconds of the whole process (all threads): on a shared machine, where another job may
+// hold a core, it moves less than the wall clock, and for one thread it is the cost itself.
+double process_cpu_seconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+struct Cost {
+    double wall_ns = 0.0; // wall-clock nanoseconds per particle-step
+    double cpu_ns = 0.0;  // process CPU nanoseconds per particle-step
+};
+
 template <int D>
-double nanoseconds_per_particle_step(const Scene<D>& scene, int steps, std::size_t& contacts) {
+Cost cost_per_particle_step(const Scene<D>& scene, int steps, std::size_t& contacts) {
     MolecularDynamics<D> md(scene);
     State<D> state = scene.initial;
     md.start(state);
     const double dt = md.model().timestep;
     md.advance(state, 50 * dt);
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = process_cpu_seconds();
     md.advance(state, (50 + steps) * dt);
+    const double cpu = process_cpu_seconds() - cpu0;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<double> series(md.series_names().size());
     md.series_values(series);
     contacts = static_cast<std::size_t>(series[4]);
-    return seconds / (static_cast<double>(steps) * scene.grain_count()) * 1e9;
+    const double per = 1e9 / (static_cast<double>(steps) * scene.grain_count());
+    return {seconds * per, cpu * per};
 }
 
 template <int D>
 void run(const std::vector<std::size_t>& sizes, int steps, bool shuffle) {
     std::printf("%dD%s, %d thread(s)\n", D, shuffle ? ", shuffled numbering" : "",
                 omp_get_max_threads());
-    std::printf("%10s %10s %12s %14s %16s\n", "grains", "steps", "contacts", "ns/particle-step",
-                "particle-steps/s");
+    std::printf("%10s %10s %12s %14s %16s %14s\n", "grains", "steps", "contacts",
+                "ns/particle-step", "particle-steps/s", "CPU ns/p-step");
     for (std::size_t n : sizes) {
         const Scene<D> scene = packing<D>(n, shuffle);
         const int s = n > 200000 ? std::max(steps / 10, 20) : steps;
-        std::vector<double> ns;
+        std::vector<double> ns, cpu;
         std::size_t contacts = 0;
         for (int repeat = 0; repeat < 3; ++repeat) {
-            ns.push_back(nanoseconds_per_particle_step<D>(scene, s, contacts));
+            const Cost c = cost_per_particle_step<D>(scene, s, contacts);
+            ns.push_back(c.wall_ns);
+            cpu.push_back(c.cpu_ns);
         }
         std::sort(ns.begin(), ns.end());
-        std::printf("%10zu %10d %12zu %14.1f %16.3g\n", scene.grain_count(), s, contacts, ns[1],
-                    1e9 / ns[1]);
+        std::sort(cpu.begin(), cpu.end());
+        std::printf("%10zu %10d %12zu %14.1f %16.3g %14.1f\n", scene.grain_count(), s, contacts,
+                    ns[1], 1e9 / ns[1], cpu[1]);
         std::fflush(stdout);
     }
 }

@@ -74,6 +74,7 @@ struct MdGrains {
     std::vector<MdBody<D>> body;
     std::vector<double> inverse_mass;    // 0 for fixed grains
     std::vector<double> inverse_inertia; // 0 for fixed grains
+    std::vector<Vec<D>> weight;          // m g, 0 for fixed grains (no division in the loop)
     std::vector<Vec<D>> force;           // total force of the last evaluation
     std::vector<Spin<D>> torque;         // total torque of the last evaluation
     std::vector<double> dissipated;      // energy dissipated by grain i's contacts, cumulated
@@ -112,7 +113,7 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
     const MdBody<D>& bi = grains.body[i];
     const double inverse_mass = grains.inverse_mass[i];
     const bool i_free = inverse_mass > 0.0;
-    Vec<D> force = i_free ? Vec<D>(scene.gravity / inverse_mass) : Vec<D>::Zero();
+    Vec<D> force = grains.weight[i];
     Spin<D> torque = zero_spin<D>();
     double dissipated = 0.0, boundary_work = 0.0;
 

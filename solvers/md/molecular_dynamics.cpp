@@ -53,11 +53,14 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
     grains_.body.resize(n);
     grains_.inverse_mass.resize(n);
     grains_.inverse_inertia.resize(n);
+    grains_.weight.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         grains_.sphere[i].radius = 0.5 * scene.grains.diameter[i];
         const bool fixed = scene.grains.fixed[i] != 0;
         grains_.inverse_mass[i] = fixed ? 0.0 : 1.0 / scene.grains.mass[i];
         grains_.inverse_inertia[i] = fixed ? 0.0 : 1.0 / scene.grains.inertia[i];
+        grains_.weight[i] =
+            fixed ? Vec<D>(Vec<D>::Zero()) : Vec<D>(scene.grains.mass[i] * scene.gravity);
     }
     grains_.force.assign(n, Vec<D>::Zero());
     grains_.torque.assign(n, zero_spin<D>());
