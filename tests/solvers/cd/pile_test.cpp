@@ -8,7 +8,8 @@
 // to be rigid, so its normals are independent). For a strongly monotone complementarity problem
 // the natural-map residual bounds the error, ‖r − r*‖ ≤ (1 + ‖W̃‖)/λ_min ‖ε‖ (Pang 1986), and both
 // solutions have ‖ε‖ ≤ τ max(‖q̃‖, ‖r‖, ‖U‖) = τ ‖r‖ here, so ‖r_nsgs − r_apgd‖/‖r‖ ≤
-// 2 τ (1 + ‖W̃‖)/λ_min = 3.0e-5 at τ = 1e-8: asserted; measured 2.2e-6.
+// 2 τ (1 + ‖W̃‖)/λ_min = 3.0e-5 at τ = 1e-8: asserted; measured 2.2e-6. The 3D pile's step
+// (2279 contacts, λ_min = 2.9e-2, ‖W̃‖ = 15.3): 1.2e-5 asserted, 1.2e-6 measured.
 #include "tests/solvers/cd/cd_validation_support.hpp"
 
 #include <cmath>
@@ -66,11 +67,11 @@ Outcome compare(const std::vector<std::string>& overrides, int warm) {
 }
 
 template <int D>
-void check_frictionless(int warm) {
+void check_frictionless(int warm, double bound) {
     const Outcome o = compare<D>({"law.friction=0", "cd.max_iterations=50000"}, warm);
     CHECK(o.nsgs.converged);
     CHECK(o.apgd.converged);
-    CHECK(o.force_difference < 3e-5);
+    CHECK(o.force_difference < bound);
     CHECK(o.energy_rises == 0);
 }
 
@@ -80,7 +81,12 @@ TEST_CASE("cd pile 2D: on a frictionless step nsgs and apgd reach 1e-8 with the 
           "[solvers][cd][validation][pile]") {
     // One nsgs step first, so that both start from its percussions (a cd step's warm start):
     // from r = 0, apgd needs more than 5·10⁴ iterations (README).
-    check_frictionless<2>(1);
+    check_frictionless<2>(1, 3.0e-5);
+}
+
+TEST_CASE("cd pile 3D: on a frictionless step nsgs and apgd reach 1e-8 with the same forces",
+          "[solvers][cd][validation][pile]") {
+    check_frictionless<3>(1, 1.2e-5);
 }
 
 TEST_CASE("cd pile 2D: on a frictional step after 10 steps nsgs reaches 1e-8",
