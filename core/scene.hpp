@@ -51,7 +51,19 @@ struct CdSettings {
     int max_iterations = 10000;  // per step
 };
 
-struct EdSettings {};
+// How ed finds the grains an event may involve (docs/theory/ed.md, "Neighbours").
+enum class EdNeighbours { automatic, cells, lists };
+
+struct EdSettings {
+    EdNeighbours neighbours = EdNeighbours::automatic; // cell lists, neighbour lists, or chosen
+    double skin = -1.0;              // neighbour-list skin (length); < 0: automatic
+    double tc = 0.0;                 // TC model: a collision within tc of a grain's previous
+                                     // one is elastic (time); 0: off
+    double max_collision_rate = 0.0; // collapse bound, collisions per grain per unit time;
+                                     // 0: automatic
+    std::int64_t max_events_per_interval = 0; // watchdog on events per output interval; 0: auto
+    std::int64_t frame_collisions = 100000;   // collisions of an interval kept for its frame
+};
 
 // Grain properties that do not change during a run: structure of arrays by grain index.
 struct GrainProperties {

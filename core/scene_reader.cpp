@@ -226,7 +226,19 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
         f.finish();
     }
     if (const toml::table* t = sub_table(top, "ed")) {
-        TomlFields(*t, "[ed]", path, text).finish();
+        TomlFields f(*t, "[ed]", path, text);
+        const std::string neighbours =
+            f.choice("neighbours", {"auto", "cells", "lists"}, std::string("auto"));
+        scene.ed.neighbours = neighbours == "cells"   ? EdNeighbours::cells
+                              : neighbours == "lists" ? EdNeighbours::lists
+                                                      : EdNeighbours::automatic;
+        scene.ed.skin = f.number("skin", Range::positive(), -1.0);
+        scene.ed.tc = f.number("tc", Range::non_negative(), 0.0);
+        scene.ed.max_collision_rate = f.number("max_collision_rate", Range::positive(), 0.0);
+        scene.ed.max_events_per_interval =
+            f.integer("max_events_per_interval", 1, std::numeric_limits<std::int64_t>::max(), 0);
+        scene.ed.frame_collisions = f.integer("frame_collisions", 0, std::int64_t{1} << 40, 100000);
+        f.finish();
     }
 }
 

@@ -205,9 +205,10 @@ TEST_CASE("an unknown key is an error with a suggestion", "[core][scene_reader]"
                   .find("[md] unknown key 'time_step'") != std::string::npos);
         CHECK(error_of(edited("solver = \"nsgs\"", "solvr = \"nsgs\""))
                   .find("[cd] unknown key 'solvr'") != std::string::npos);
-        CHECK(error_of(design_example + "x = 1\n")
-                  .find("[ed] unknown key 'x' (this table takes "
-                        "no keys)") != std::string::npos);
+        const std::string ed = error_of(design_example + "tcc = 1e-5\n");
+        CHECK(ed.find("[ed] unknown key 'tcc' (did you mean 'tc'?") != std::string::npos);
+        CHECK(ed.find("allowed: neighbours, skin, tc, max_collision_rate, "
+                      "max_events_per_interval, frame_collisions") != std::string::npos);
     }
 }
 
@@ -332,6 +333,63 @@ poisson_ratio = 0.3
     CHECK(error_of(bad_e).find("youngs_modulus = -7: must be > 0") != std::string::npos);
     CHECK(error_of(edited("kn = 1.0e5", "kn = 1.0e5\nyoungs_modulus = 1e9"))
               .find("is a parameter of normal = \"hertz\"") != std::string::npos);
+}
+
+TEST_CASE("[ed] keys: values, defaults, types and ranges", "[core][scene_reader]") {
+    SECTION("defaults") {
+        const AnyScene any = read_scene_text(design_example, "scene.toml");
+        const Scene<2>& s = std::get<Scene<2>>(any);
+        CHECK(s.ed.neighbours == EdNeighbours::automatic);
+        CHECK(s.ed.skin < 0.0);
+        CHECK(s.ed.tc == 0.0);
+        CHECK(s.ed.max_collision_rate == 0.0);
+        CHECK(s.ed.max_events_per_interval == 0);
+        CHECK(s.ed.frame_collisions == 100000);
+    }
+    SECTION("every key") {
+        const AnyScene any = read_scene_text(
+            design_example + "neighbours = \"lists\"\nskin = 0.4\ntc = 1e-5\n"
+                             "max_collision_rate = 1e6\nmax_events_per_interval = 123\n"
+                             "frame_collisions = 0\n",
+            "scene.toml");
+        const Scene<2>& s = std::get<Scene<2>>(any);
+        CHECK(s.ed.neighbours == EdNeighbours::lists);
+        CHECK(s.ed.skin == 0.4);
+        CHECK(s.ed.tc == 1e-5);
+        CHECK(s.ed.max_collision_rate == 1e6);
+        CHECK(s.ed.max_events_per_interval == 123);
+        CHECK(s.ed.frame_collisions == 0);
+        const AnyScene cells = read_scene_text(design_example, "s.toml",
+                                               std::vector<std::string>{"ed.neighbours=cells"});
+        CHECK(std::get<Scene<2>>(cells).ed.neighbours == EdNeighbours::cells);
+    }
+    struct Case {
+        std::string line, expected;
+    };
+    const std::vector<Case> cases = {
+        {"neighbours = \"verlet\"",
+         "[ed] neighbours = \"verlet\": must be one of \"auto\", \"cells\", \"lists\""},
+        {"neighbours = 1",
+         "[ed] neighbours = 1: expected one of \"auto\", \"cells\", \"lists\", found an integer"},
+        {"skin = 0", "[ed] skin = 0: must be > 0"},
+        {"skin = -0.1", "[ed] skin = -0.1: must be > 0"},
+        {"skin = \"wide\"", "[ed] skin = \"wide\": expected a number > 0, found a string"},
+        {"tc = -1e-6", "[ed] tc = -1e-6: must be >= 0"},
+        {"tc = inf", "[ed] tc = inf: must be >= 0"},
+        {"max_collision_rate = 0", "[ed] max_collision_rate = 0: must be > 0"},
+        {"max_events_per_interval = 0", "[ed] max_events_per_interval = 0: must be an integer"},
+        {"max_events_per_interval = 1.5",
+         "[ed] max_events_per_interval = 1.5: expected an integer"},
+        {"frame_collisions = -1", "[ed] frame_collisions = -1: must be an integer in [0,"},
+        {"frame_collisions = true", "[ed] frame_collisions = true: expected an integer"},
+    };
+    for (const Case& c : cases) {
+        const std::string m = error_of(design_example + c.line + "\n");
+        INFO(c.line << " → " << m);
+        CHECK(m.find(c.expected) != std::string::npos);
+        CHECK(m.rfind("scene.toml:45:", 0) == 0); // the line after [ed], the last table
+        CHECK(one_line(m));
+    }
 }
 
 TEST_CASE("required keys", "[core][scene_reader]") {
