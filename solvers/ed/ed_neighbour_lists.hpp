@@ -1,0 +1,85 @@
+#pragma once
+// ed's neighbour lists (Smallenburg 2022, §2.2): for every grain, the grains whose list centres
+// are closer than r_i + r_j + skin, with the periodic shift of each. The lists are symmetric (j
+// in i's list ⇔ i in j's list) and rebuilt one grain at a time, when that grain leaves the ball
+// of radius skin/2 around its centre: then two grains that are not listed are at least
+// r_i + r_j + skin − skin/2 − skin/2 = r_i + r_j apart, so they cannot touch.
+//
+// Storage: a fixed stride of K entries per grain (one flat array, no allocation per rebuild), an
+// entry being j in its low 27 bits and the shift code (< 27) in the high 5. When a list would
+// overflow, K grows for every grain (a re-layout, O(n K), at most a few times in a run: the
+// largest count is bounded by the packing).
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+namespace grains::ed {
+
+class NeighbourLists {
+  public:
+    static constexpr std::uint32_t grain_bits = 27;
+    static constexpr std::uint32_t grain_mask = (1u << grain_bits) - 1;
+    static constexpr std::size_t max_grains = std::size_t{1} << grain_bits;
+
+    static std::uint32_t grain_of(std::uint32_t entry) { return entry & grain_mask; }
+    static std::uint32_t shift_of(std::uint32_t entry) { return entry >> grain_bits; }
+
+    // n grains with empty lists of `capacity` entries.
+    void reset(std::size_t n, std::size_t capacity) {
+        if (n > max_grains) {
+            throw std::length_error("ed neighbour lists hold at most 2^27 grains");
+        }
+        stride_ = std::max<std::size_t>(capacity, 4);
+        count_.assign(n, 0);
+        entries_.assign(n * stride_, 0);
+    }
+
+    std::uint32_t count(std::uint32_t i) const { return count_[i]; }
+    const std::uint32_t* begin(std::uint32_t i) const { return &entries_[i * stride_]; }
+    const std::uint32_t* end(std::uint32_t i) const { return begin(i) + count_[i]; }
+    std::size_t capacity() const { return stride_; }
+    std::uint64_t growths() const { return growths_; }
+
+    void add(std::uint32_t i, std::uint32_t j, std::uint32_t shift) {
+        if (count_[i] == stride_) {
+            grow();
+        }
+        entries_[i * stride_ + count_[i]++] = j | (shift << grain_bits);
+    }
+
+    // Removes every entry of grain j from i's list (order of the others is not kept).
+    void remove(std::uint32_t i, std::uint32_t j) {
+        std::uint32_t* e = &entries_[i * stride_];
+        std::uint32_t k = 0;
+        while (k < count_[i]) {
+            if (grain_of(e[k]) == j) {
+                e[k] = e[--count_[i]];
+            } else {
+                ++k;
+            }
+        }
+    }
+
+    void clear(std::uint32_t i) { count_[i] = 0; }
+
+  private:
+    void grow() {
+        const std::size_t n = count_.size();
+        const std::size_t stride = stride_ + stride_ / 2;
+        std::vector<std::uint32_t> entries(n * stride, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            std::copy_n(&entries_[i * stride_], count_[i], &entries[i * stride]);
+        }
+        entries_.swap(entries);
+        stride_ = stride;
+        ++growths_;
+    }
+
+    std::size_t stride_ = 0;
+    std::vector<std::uint32_t> count_;   // (n)
+    std::vector<std::uint32_t> entries_; // (n × stride)
+    std::uint64_t growths_ = 0;
+};
+
+} // namespace grains::ed
