@@ -1,13 +1,15 @@
 #include "solvers/registry.hpp"
 
 #include "core/errors.hpp"
+#include "solvers/ed/ed_model.hpp"
+#include "solvers/ed/event_driven.hpp"
 #include "solvers/free/free_flight.hpp"
 #include "solvers/md/md_model.hpp"
 #include "solvers/md/molecular_dynamics.hpp"
 
 namespace grains {
 
-std::vector<std::string> method_names() { return {"free", "md"}; }
+std::vector<std::string> method_names() { return {"free", "md", "ed"}; }
 
 std::string method_summary(const std::string& name) {
     if (name == "free") {
@@ -15,6 +17,9 @@ std::string method_summary(const std::string& name) {
     }
     if (name == "md") {
         return "soft-contact molecular dynamics (linear or Hertz–Mindlin, Coulomb, damping)";
+    }
+    if (name == "ed") {
+        return "event-driven hard grains (exact flights, Walton's rough collisions, TC model)";
     }
     return "";
 }
@@ -26,6 +31,9 @@ std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& 
     }
     if (name == "md") {
         return std::make_unique<MolecularDynamics<D>>(scene);
+    }
+    if (name == "ed") {
+        return std::make_unique<EventDriven<D>>(scene);
     }
     std::string known;
     for (const std::string& m : method_names()) {
@@ -42,6 +50,9 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
     }
     if (name == "md") {
         return describe_md_timestep<D>(scene);
+    }
+    if (name == "ed") {
+        return describe_ed_timestep<D>(scene);
     }
     return "unknown method";
 }

@@ -1,0 +1,260 @@
+// EdEngine: setting up, synchronising, interval sums and failure messages. The event loop and
+// the event handlers are in ed_event_loop.cpp.
+#include "solvers/ed/ed_engine.hpp"
+
+#include "core/errors.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+namespace grains::ed {
+
+namespace {
+
+std::string g(double x) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.6g", x);
+    return buffer;
+}
+
+} // namespace
+
+template <int D>
+EdEngine<D>::EdEngine(const Scene<D>& scene, const EdModel<D>& model)
+    : scene_(scene), model_(model), n_(scene.grain_count()), gravity_(scene.gravity) {
+    if (n_ >= NeighbourLists::max_grains) {
+        throw SceneError("ed: at most " + std::to_string(NeighbourLists::max_grains - 1) +
+                         " grains");
+    }
+    for (int a = 0; a < D; ++a) {
+        if (scene.box.defined && scene.box.periodic[a]) {
+            period_[a] = scene.box.upper[a] - scene.box.lower[a];
+            inverse_period_[a] = 1.0 / period_[a];
+        }
+    }
+    for (int code = 0; code < shift_codes<D>; ++code) {
+        const std::array<int, D> s = shift_of_code<D>(code);
+        for (int a = 0; a < D; ++a) {
+            offset_[code][a] = s[a] * period_[a];
+        }
+    }
+    half_skin_ = 0.5 * model.skin * (1.0 - 1e-9); // a hair inside: the shell exit is never late
+    for (std::uint8_t f : scene.grains.fixed) {
+        any_fixed_ = any_fixed_ || f != 0;
+    }
+}
+
+template <int D>
+void EdEngine<D>::start() {
+    const std::size_t n = n_;
+    const State<D>& s = scene_.initial;
+    const GrainProperties& p = scene_.grains;
+    flight_.resize(n);
+    counter_.assign(n, 0);
+    event_.assign(n, Event{});
+    spin_ = s.angular_velocity;
+    orientation_ = s.orientation;
+    orientation_time_.assign(n, 0.0);
+    inverse_mass_.resize(n);
+    inverse_inertia_.resize(n);
+    mass_.resize(n);
+    fixed_ = p.fixed;
+    image_ = s.image;
+    last_collision_.assign(n, -std::numeric_limits<double>::infinity());
+    block_start_.assign(n, 0.0);
+    last_partner_.assign(n, std::numeric_limits<std::uint32_t>::max());
+    free_mass_ = 0.0;
+    std::vector<Vec<D>> position(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        Flight<D>& f = flight_[i];
+        f.x = s.position[i];
+        scene_.box.wrap(f.x, image_[i]);
+        position[i] = f.x;
+        f.v = s.velocity[i];
+        f.t = 0.0;
+        f.radius = 0.5 * p.diameter[i];
+        const bool fixed = p.fixed[i] != 0;
+        mass_[i] = p.mass[i];
+        inverse_mass_[i] = fixed ? 0.0 : 1.0 / p.mass[i];
+        inverse_inertia_[i] = fixed ? 0.0 : 1.0 / p.inertia[i];
+        if (!fixed) {
+            free_mass_ += p.mass[i];
+        }
+    }
+    now_ = 0.0;
+    counts_ = EdCounts{};
+    dissipated_ = boundary_work_ = 0.0;
+
+    const double cutoff = model_.lists ? model_.d_max + model_.skin : model_.d_max;
+    grid_.set_up(scene_.box, position, cutoff);
+    for (std::size_t i = 0; i < n; ++i) {
+        grid_.insert(static_cast<std::uint32_t>(i), grid_.cell_of_point(position[i]));
+    }
+    if (model_.lists) {
+        centre_ = position;
+        build_lists();
+    }
+    records_.assign(model_.frame_collisions, CollisionRecord<D>{});
+    calendar_.reset(n);
+    State<D> initial = s;
+    initial.position = position;
+    initial.image = image_;
+    initial.time = 0.0;
+    reset_interval(0.0, initial);
+    predict_all();
+}
+
+template <int D>
+void EdEngine<D>::build_lists() {
+    const std::size_t n = n_;
+    // 2D disks have at most ~12 neighbours within a skin of 0.3 d, 3D spheres ~30: the stride
+    // starts there and grows if a list ever overflows.
+    lists_.reset(n, D == 2 ? 12 : 32);
+    std::array<typename CellGrid<D>::Neighbour, 27> stencil{};
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const int cells = grid_.stencil(grid_.cell(i), stencil);
+        for (int c = 0; c < cells; ++c) {
+            for (std::uint32_t j = grid_.first(stencil[c].cell); j != CellGrid<D>::empty;
+                 j = grid_.next(j)) {
+                if (j <= i || (fixed_[i] && fixed_[j])) {
+                    continue;
+                }
+                const Vec<D> l = centre_[j] + offset_[stencil[c].shift] - centre_[i];
+                const double cut = flight_[i].radius + flight_[j].radius + model_.skin;
+                if (l.squaredNorm() < cut * cut) {
+                    lists_.add(i, j, stencil[c].shift);
+                    lists_.add(j, i, shift_codes<D> - 1 - stencil[c].shift);
+                }
+            }
+        }
+    }
+}
+
+template <int D>
+void EdEngine<D>::synchronise(double t, State<D>& out) const {
+    const std::size_t n = n_;
+    out.resize(n, scene_.wall_count());
+    for (std::size_t i = 0; i < n; ++i) {
+        const Flight<D>& f = flight_[i];
+        const double dt = t - f.t;
+        if (fixed_[i]) {
+            out.position[i] = f.x + dt * f.v;
+            out.velocity[i] = f.v;
+        } else {
+            out.position[i] = f.x + dt * f.v + (0.5 * dt * dt) * gravity_;
+            out.velocity[i] = f.v + dt * gravity_;
+        }
+        out.angular_velocity[i] = spin_[i];
+        out.orientation[i] = rotated(orientation_[i], spin_[i], t - orientation_time_[i]);
+        out.image[i] = image_[i];
+        scene_.box.wrap(out.position[i], out.image[i]);
+    }
+    for (std::size_t w = 0; w < scene_.wall_count(); ++w) {
+        out.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * t;
+    }
+    out.time = t;
+}
+
+template <int D>
+double EdEngine<D>::kinetic_integral(double t) const {
+    // Between events K(τ) = K_a + g·P_a τ + M g² τ²/2 (free grains under gravity).
+    const double tau = t - kinetic_time_;
+    const double gp = gravity_.dot(momentum_);
+    const double mg2 = free_mass_ * gravity_.squaredNorm();
+    return kinetic_integral_ + kinetic_ * tau + 0.5 * gp * tau * tau + mg2 * tau * tau * tau / 6.0;
+}
+
+template <int D>
+void EdEngine<D>::reset_interval(double t, const State<D>& state) {
+    double k = 0.0;
+    Vec<D> p = Vec<D>::Zero();
+    for (std::size_t i = 0; i < n_; ++i) {
+        if (!fixed_[i]) {
+            k += 0.5 * mass_[i] * state.velocity[i].squaredNorm();
+            p += mass_[i] * state.velocity[i];
+        }
+    }
+    kinetic_ = k;
+    momentum_ = p;
+    kinetic_time_ = t;
+    kinetic_integral_ = 0.0;
+    virial_ = 0.0;
+    record_next_ = 0;
+    record_count_ = 0;
+}
+
+template <int D>
+std::string EdEngine<D>::describe_cluster(std::uint32_t i) const {
+    // The grain, then the chain of last partners: the grains that collide among themselves.
+    std::vector<std::uint32_t> seen{i};
+    std::uint32_t b = i;
+    std::string text = "grain " + std::to_string(i);
+    for (int k = 0; k < 8; ++k) {
+        const std::uint32_t next = last_partner_[b];
+        if (next == std::numeric_limits<std::uint32_t>::max()) {
+            break;
+        }
+        bool known = false;
+        for (std::uint32_t s : seen) {
+            known = known || s == next;
+        }
+        if (known) {
+            break;
+        }
+        seen.push_back(next);
+        text +=
+            next < n_ ? ", grain " + std::to_string(next) : ", wall " + std::to_string(next - n_);
+        if (next >= n_) {
+            break;
+        }
+        b = next;
+    }
+    return text;
+}
+
+template <int D>
+void EdEngine<D>::fail_collapse(std::uint32_t i) const {
+    const double span = now_ - block_start_[i];
+    const std::string rate =
+        span > 0.0 ? "in " + g(span) + " (rate " + g(collapse_block / span) + ", above"
+                   : "at one instant (the clock no longer advances; above";
+    throw RunFailure("ed: inelastic collapse at t = " + g(now_) + ": grain " + std::to_string(i) +
+                     " had " + std::to_string(collapse_block) + " collisions " + rate +
+                     " the bound " + g(model_.max_collision_rate) +
+                     " per grain per unit time, [ed] max_collision_rate); " +
+                     "colliding grains (last partners): " + describe_cluster(i) +
+                     ". Rigid grains cannot rest in lasting contact; the TC model ([ed] tc > 0) "
+                     "makes such collisions elastic");
+}
+
+template <int D>
+void EdEngine<D>::fail_overlap(std::uint32_t i, std::uint32_t body, double overlap) const {
+    throw RunFailure(
+        "ed: grain " + std::to_string(i) + " and " +
+        (body < n_ ? "grain " + std::to_string(body) : "wall " + std::to_string(body - n_)) +
+        " overlap by " + g(overlap) + " at t = " + g(now_) + ", more than round-off (" +
+        g(model_.overlap_tolerance) + "): a collision was missed");
+}
+
+template <int D>
+void EdEngine<D>::fail_watchdog(std::uint32_t i, double until) const {
+    throw RunFailure("ed: more than " + std::to_string(model_.max_events_per_interval) +
+                     " events in the output interval ending at t = " + g(until) +
+                     " (stopped at t = " + g(now_) + ", " + describe_cluster(i) +
+                     "; [ed] max_events_per_interval)");
+}
+
+template <int D>
+void EdEngine<D>::fail_impulse(std::uint32_t i, std::uint32_t body) const {
+    throw RunFailure(
+        "ed: non-finite impulse at t = " + g(now_) + " between grain " + std::to_string(i) +
+        " and " +
+        (body < n_ ? "grain " + std::to_string(body) : "wall " + std::to_string(body - n_)));
+}
+
+template class EdEngine<2>;
+template class EdEngine<3>;
+
+} // namespace grains::ed

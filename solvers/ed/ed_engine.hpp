@@ -1,0 +1,227 @@
+#pragma once
+// ed's engine: hard grains in exact free flight between instantaneous binary collisions, one
+// event at a time (docs/theory/ed.md). solvers/ed/event_driven.hpp wraps it as a Method.
+//
+// Local clocks (delayed updates, Lubachevsky 1991): grain i's flight record holds its position
+// and velocity at its own time t_i; it is brought to the present only when an event involves it,
+// so an event costs O(1) grains, never O(n). synchronise() computes every grain at an instant
+// for the output without touching the records: output instants do not change the trajectory.
+//
+// One event per grain (Smallenburg 2022): a grain's scheduled event is the earliest of its
+// predicted collisions with its neighbours and walls and of its boundary event (crossing a face
+// of its cell, or leaving its neighbour-list shell); the calendar (ed_event_heap.hpp) orders the
+// grains by that time. A collision changes the two grains' collision counters; an event of grain
+// k with partner i stores i's counter when predicted and is stale, when it comes up, if the
+// counter has changed since (k then predicts again). Why this finds every collision: the next
+// collision of a pair (i, j) was predicted by whichever of the two changed its trajectory last,
+// against the other's current trajectory, so it is never later than that grain's event.
+//
+// An event:
+//   grain–grain  bring j to t, apply the collision operator (ed_collision.hpp, with the TC
+//                model), count, predict i and j;
+//   grain–wall   likewise with the wall as a body of infinite mass moving at its velocity;
+//   crossing     (cell lists) move i to the next cell, wrapping its position across a period;
+//   rebuild      (neighbour lists) wrap i into the box, centre its shell on it, remove it from
+//                its old neighbours' lists and list it with the grains of its 3^D cells;
+// then predict i again. Per event: O(neighbours + walls) work, O(log n) in the calendar, no
+// allocation (the lists grow their stride at most a few times in a run), no virtual call (the
+// loop is instantiated per neighbour mode, gravity, and presence of fixed grains).
+//
+// Fixed grains move with their imposed velocity and spin, without gravity, and take part in
+// collisions as bodies of infinite mass; their counters never change (their trajectory never
+// does). Two fixed grains, or a fixed grain and a wall, never collide.
+//
+// Failure (RunFailure): inelastic collapse (a grain's collision rate above the bound, tested on
+// blocks of collapse_block collisions), an overlap beyond round-off (a missed collision), a
+// non-finite impulse, or more events in one output interval than the watchdog allows. The engine
+// is then left at the time of the event that failed, before its collision was applied: a valid
+// state, which synchronise() can still report.
+#include "core/method.hpp"
+#include "solvers/ed/ed_aligned.hpp"
+#include "solvers/ed/ed_cell_grid.hpp"
+#include "solvers/ed/ed_collision.hpp"
+#include "solvers/ed/ed_event_heap.hpp"
+#include "solvers/ed/ed_model.hpp"
+#include "solvers/ed/ed_neighbour_lists.hpp"
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace grains::ed {
+
+// What every prediction reads of a grain: 48 B in 2D, one 64-byte cache line in 3D.
+template <int D>
+struct alignas(D == 3 ? 64 : 16) Flight {
+    Vec<D> x;      // position at the grain's clock t
+    Vec<D> v;      // velocity at t
+    double t;      // the grain's clock
+    double radius; // d/2
+};
+static_assert(sizeof(Flight<2>) == 48 && sizeof(Flight<3>) == 64);
+
+enum class EventKind : std::uint8_t { none, grain, wall, crossing, rebuild };
+
+struct Event {
+    std::uint32_t partner = 0;         // grain, or wall index
+    std::uint32_t partner_counter = 0; // the partner grain's counter when the event was predicted
+    EventKind kind = EventKind::none;
+    std::uint8_t face = 0; // crossing: 2 a + 1 upwards along axis a, 2 a downwards
+};
+
+// A collision kept for the frame of its output interval.
+template <int D>
+struct CollisionRecord {
+    std::uint32_t i = 0;
+    std::uint32_t j = 0; // body: grain, or n + w for wall w
+    std::array<std::int32_t, D> shift{};
+    bool sliding = false;
+    Vec<D> normal = Vec<D>::Zero();  // from i to j
+    Vec<D> impulse = Vec<D>::Zero(); // on j
+};
+
+struct EdCounts {
+    std::uint64_t events = 0;           // every event taken from the calendar
+    std::uint64_t collisions = 0;       // grain–grain (fixed grains included)
+    std::uint64_t wall_collisions = 0;  // grain–wall
+    std::uint64_t tc_elastic = 0;       // collisions made elastic by the TC model
+    std::uint64_t stale = 0;            // events found stale (partner's counter changed)
+    std::uint64_t crossings = 0;        // cell crossings (cell lists)
+    std::uint64_t rebuilds = 0;         // neighbour-list rebuilds (neighbour lists)
+    std::uint64_t grain_collisions = 0; // Σ over free grains of their collisions
+};
+
+template <int D>
+class EdEngine {
+  public:
+    EdEngine(const Scene<D>& scene, const EdModel<D>& model);
+
+    // Sets every grain from scene.initial at t = 0, builds the cells (and lists), predicts.
+    void start();
+    // Takes every event at t ≤ until from the calendar. Throws RunFailure (see above).
+    void run_until(double until);
+    // Positions, velocities, spins, orientations, images and wall points at time t ≥ every
+    // grain's clock (any t ≥ time()).
+    void synchronise(double t, State<D>& out) const;
+
+    double time() const { return now_; }
+    const EdCounts& counts() const { return counts_; }
+    double dissipated_energy() const { return dissipated_; }
+    double boundary_work() const { return boundary_work_; }
+
+    // Interval sums for the pressure: Σ ℓ·P over grain–grain collisions, and ∫ Σ m v² dt/2 of
+    // the free grains, since the last reset_interval(); the latter integrated up to t.
+    double virial_sum() const { return virial_; }
+    double kinetic_integral(double t) const;
+    // Starts a new interval at time t; the translational energy and momentum of the free grains
+    // are reset from `state` (the synchronised state at t), which removes their round-off drift.
+    void reset_interval(double t, const State<D>& state);
+
+    // Collisions of the current interval kept for its frame, oldest first.
+    template <class F>
+    void for_each_record(F&& f) const {
+        const std::size_t cap = records_.size();
+        const std::size_t first = record_count_ < cap ? 0 : record_next_;
+        for (std::size_t k = 0; k < record_count_; ++k) {
+            f(records_[(first + k) % cap]);
+        }
+    }
+    std::size_t record_count() const { return record_count_; }
+
+    const CellGrid<D>& grid() const { return grid_; }
+    const NeighbourLists& lists() const { return lists_; }
+    std::uint32_t collisions_of(std::size_t grain) const { return counter_[grain]; }
+
+    void set_progress(std::function<void(double)> progress) { progress_ = std::move(progress); }
+
+  private:
+    // The event loop and every grain's first prediction, instantiated per (neighbour lists,
+    // gravity, fixed grains) from the run-time flags.
+    template <class F>
+    void dispatch(F&& f);
+    void predict_all();
+    template <bool Lists, bool Gravity, bool Fixed>
+    void loop(double until);
+    template <bool Lists, bool Gravity, bool Fixed>
+    void predict(std::uint32_t i);
+    template <bool Gravity, bool Fixed>
+    void advance(std::uint32_t i, double t);
+    template <bool Fixed>
+    void collide(std::uint32_t i, std::uint32_t j);
+    void collide_wall(std::uint32_t i, std::uint32_t w);
+    void cross_face(std::uint32_t i, std::uint8_t face);
+    template <bool Fixed>
+    void rebuild_list(std::uint32_t i);
+    double crossing_time(std::uint32_t i, const Vec<D>& a, std::uint8_t& face) const;
+
+    void build_lists();
+    bool free_grain(std::uint32_t i) const { return !fixed_[i]; }
+    void integrate_kinetic(double t);
+    void count_collision(std::uint32_t i);
+    void record(std::uint32_t i, std::uint32_t j, const std::array<std::int32_t, D>& shift,
+                const Vec<D>& normal, const Impact<D>& impact);
+    void rotate_to(std::uint32_t i, double t);
+
+    [[noreturn]] void fail_collapse(std::uint32_t i) const;
+    [[noreturn]] void fail_overlap(std::uint32_t i, std::uint32_t body, double overlap) const;
+    [[noreturn]] void fail_watchdog(std::uint32_t i, double until) const;
+    [[noreturn]] void fail_impulse(std::uint32_t i, std::uint32_t body) const;
+    std::string describe_cluster(std::uint32_t i) const;
+
+    const Scene<D>& scene_;
+    const EdModel<D>& model_;
+    std::size_t n_ = 0;
+    Vec<D> gravity_ = Vec<D>::Zero();
+    bool any_fixed_ = false;
+    Vec<D> period_ = Vec<D>::Zero();         // L_a on periodic axes, 0 elsewhere
+    Vec<D> inverse_period_ = Vec<D>::Zero(); // 1/L_a on periodic axes, 0 elsewhere
+    std::array<Vec<D>, 27> offset_{};        // s ⊙ L by shift code
+    double half_skin_ = 0.0;                 // shell radius of the lists
+
+    // Per grain (n): the hot flight records, the counters, the scheduled events.
+    std::vector<Flight<D>, CacheAligned<Flight<D>>> flight_;
+    std::vector<std::uint32_t> counter_; // collisions of each free grain (fixed grains: 0)
+    std::vector<Event> event_;
+    EventHeap calendar_;
+    // Per grain, read by collisions only.
+    std::vector<Spin<D>> spin_;
+    std::vector<Orientation<D>> orientation_;
+    std::vector<double> orientation_time_; // clock of the orientation (it turns at spin_)
+    std::vector<double> inverse_mass_;     // 0 for fixed grains
+    std::vector<double> inverse_inertia_;
+    std::vector<double> mass_;
+    std::vector<std::uint8_t> fixed_;
+    std::vector<ImageCount<D>> image_;
+    std::vector<double> last_collision_;      // TC model: time of the grain's previous collision
+    std::vector<double> block_start_;         // collapse test: start of the current block
+    std::vector<std::uint32_t> last_partner_; // body of the last collision (diagnostics)
+
+    CellGrid<D> grid_;           // grains by position (cell lists) or by list centre
+    std::vector<Vec<D>> centre_; // (n) list centres (neighbour lists)
+    NeighbourLists lists_;
+
+    double now_ = 0.0;
+    EdCounts counts_;
+    double dissipated_ = 0.0;
+    double boundary_work_ = 0.0;
+
+    // Interval sums (pressure).
+    double virial_ = 0.0;
+    double kinetic_ = 0.0;             // Σ m v²/2 of the free grains at time kinetic_time_
+    Vec<D> momentum_ = Vec<D>::Zero(); // Σ m v of the free grains at kinetic_time_
+    double free_mass_ = 0.0;
+    double kinetic_time_ = 0.0;
+    double kinetic_integral_ = 0.0; // ∫ Σ m v²/2 dt since the interval started
+
+    std::vector<CollisionRecord<D>> records_; // ring of model.frame_collisions
+    std::size_t record_next_ = 0;
+    std::size_t record_count_ = 0;
+
+    std::function<void(double)> progress_;
+};
+
+extern template class EdEngine<2>;
+extern template class EdEngine<3>;
+
+} // namespace grains::ed

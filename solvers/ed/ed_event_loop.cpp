@@ -1,0 +1,462 @@
+// EdEngine: the event loop, the prediction of a grain's next event and the four event handlers
+// (solvers/ed/ed_engine.hpp describes the algorithm).
+#include "core/errors.hpp"
+#include "solvers/ed/ed_engine.hpp"
+#include "solvers/ed/ed_flight.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace grains::ed {
+
+namespace {
+
+// How often (in events) the engine reports its progress.
+constexpr std::uint64_t progress_interval = std::uint64_t{1} << 20;
+
+} // namespace
+
+template <int D>
+template <class F>
+void EdEngine<D>::dispatch(F&& f) {
+    const bool lists = model_.lists;
+    const bool gravity = gravity_.squaredNorm() > 0.0;
+    const bool fixed = any_fixed_;
+    auto with = [&]<bool L, bool G>() {
+        fixed ? f.template operator()<L, G, true>() : f.template operator()<L, G, false>();
+    };
+    if (lists) {
+        gravity ? with.template operator()<true, true>() : with.template operator()<true, false>();
+    } else {
+        gravity ? with.template operator()<false, true>()
+                : with.template operator()<false, false>();
+    }
+}
+
+template <int D>
+void EdEngine<D>::predict_all() {
+    dispatch([&]<bool L, bool G, bool F>() {
+        for (std::uint32_t i = 0; i < n_; ++i) {
+            predict<L, G, F>(i);
+        }
+    });
+}
+
+template <int D>
+void EdEngine<D>::run_until(double until) {
+    dispatch([&]<bool L, bool G, bool F>() { loop<L, G, F>(until); });
+}
+
+template <int D>
+template <bool Lists, bool Gravity, bool Fixed>
+void EdEngine<D>::loop(double until) {
+    if (n_ == 0) {
+        return;
+    }
+    std::uint64_t interval_events = 0;
+    for (;;) {
+        const EventHeap::Entry top = calendar_.top();
+        if (!(top.time <= until)) {
+            break;
+        }
+        const std::uint32_t i = top.grain;
+        if (++interval_events > model_.max_events_per_interval) {
+            fail_watchdog(i, until);
+        }
+        now_ = top.time;
+        ++counts_.events;
+        const Event event = event_[i];
+        advance<Gravity, Fixed>(i, now_);
+        switch (event.kind) {
+        case EventKind::grain: {
+            const std::uint32_t j = event.partner;
+            if (counter_[j] != event.partner_counter) {
+                ++counts_.stale;
+                break;
+            }
+            advance<Gravity, Fixed>(j, now_);
+            collide<Fixed>(i, j);
+            if (!Fixed || !fixed_[j]) {
+                predict<Lists, Gravity, Fixed>(j);
+            }
+            break;
+        }
+        case EventKind::wall:
+            collide_wall(i, event.partner);
+            break;
+        case EventKind::crossing:
+            cross_face(i, event.face);
+            break;
+        case EventKind::rebuild:
+            rebuild_list<Fixed>(i);
+            break;
+        case EventKind::none:
+            break;
+        }
+        predict<Lists, Gravity, Fixed>(i);
+        if ((counts_.events & (progress_interval - 1)) == 0 && progress_) {
+            progress_(now_);
+        }
+    }
+}
+
+template <int D>
+template <bool Gravity, bool Fixed>
+void EdEngine<D>::advance(std::uint32_t i, double t) {
+    Flight<D>& f = flight_[i];
+    const double dt = t - f.t;
+    if constexpr (Gravity) {
+        if (!Fixed || !fixed_[i]) {
+            f.x += dt * f.v + (0.5 * dt * dt) * gravity_;
+            f.v += dt * gravity_;
+            f.t = t;
+            return;
+        }
+    }
+    f.x += dt * f.v;
+    f.t = t;
+}
+
+template <int D>
+template <bool Lists, bool Gravity, bool Fixed>
+void EdEngine<D>::predict(std::uint32_t i) {
+    const Flight<D>& fi = flight_[i]; // at now_
+    const bool fixed_i = Fixed && fixed_[i];
+    const Vec<D> ai = Gravity && !fixed_i ? gravity_ : Vec<D>::Zero();
+    Event event;
+    double tmin;
+    if constexpr (Lists) {
+        tmin = shell_exit<D>(fi.x - centre_[i], fi.v, ai, half_skin_);
+        event.kind = EventKind::rebuild;
+    } else {
+        tmin = crossing_time(i, ai, event.face);
+        event.kind = EventKind::crossing;
+    }
+
+    auto test = [&](std::uint32_t j, std::uint32_t code) {
+        if (j == i) {
+            return;
+        }
+        bool fixed_j = false;
+        if constexpr (Fixed) {
+            fixed_j = fixed_[j] != 0;
+            if (fixed_i && fixed_j) {
+                return;
+            }
+        }
+        const Flight<D>& fj = flight_[j];
+        const double dtj = now_ - fj.t;
+        Vec<D> xj = fj.x + dtj * fj.v;
+        Vec<D> vj = fj.v;
+        if constexpr (Gravity) {
+            if (!fixed_j) {
+                xj += (0.5 * dtj * dtj) * gravity_;
+                vj += dtj * gravity_;
+            }
+        }
+        const Vec<D> l0 = xj + offset_[code] - fi.x;
+        const Vec<D> u = vj - fi.v;
+        const double sigma = fi.radius + fj.radius;
+        double tau;
+        if (Gravity && Fixed && fixed_i != fixed_j) {
+            // A free grain and a fixed one: parabolic relative motion, a quartic clearance.
+            const Vec<D> da = (fixed_j ? Vec<D>::Zero() : gravity_) - ai;
+            const double horizon = std::min(tmin, escape_bound<D>(l0, u, da, sigma));
+            tau = first_entry(contact_clearance<D>(l0, u, da, sigma), horizon);
+        } else {
+            tau = first_contact_linear<D>(l0, u, sigma, tmin);
+        }
+        if (tau < tmin) {
+            tmin = tau;
+            event = {j, counter_[j], EventKind::grain, 0};
+        }
+    };
+    if constexpr (Lists) {
+        const std::uint32_t* end = lists_.end(i);
+        for (const std::uint32_t* e = lists_.begin(i); e != end; ++e) {
+            test(NeighbourLists::grain_of(*e), NeighbourLists::shift_of(*e));
+        }
+    } else {
+        std::array<typename CellGrid<D>::Neighbour, 27> stencil;
+        const int cells = grid_.stencil(grid_.cell(i), stencil);
+        for (int c = 0; c < cells; ++c) {
+            for (std::uint32_t j = grid_.first(stencil[c].cell); j != CellGrid<D>::empty;
+                 j = grid_.next(j)) {
+                test(j, stencil[c].shift);
+            }
+        }
+    }
+    if (!fixed_i) {
+        for (std::uint32_t w = 0; w < scene_.walls.size(); ++w) {
+            const Wall<D>& wall = scene_.walls[w];
+            const Vec<D> p = wall.point + wall.velocity * now_;
+            const double h0 = (fi.x - p).dot(wall.normal) - fi.radius;
+            const double rate = (fi.v - wall.velocity).dot(wall.normal);
+            const double tau = first_entry_quadratic(h0, rate, ai.dot(wall.normal));
+            if (tau < tmin) {
+                tmin = tau;
+                event = {w, 0, EventKind::wall, 0};
+            }
+        }
+    }
+    event_[i] = event;
+    calendar_.set(i, now_ + tmin);
+}
+
+template <int D>
+double EdEngine<D>::crossing_time(std::uint32_t i, const Vec<D>& a, std::uint8_t& face) const {
+    const Flight<D>& f = flight_[i];
+    const std::uint32_t cell = grid_.cell(i);
+    double best = never;
+    face = 0;
+    for (int axis = 0; axis < D; ++axis) {
+        const double hi = grid_.upper_face(cell, axis);
+        const double lo = grid_.lower_face(cell, axis);
+        // Upwards the clearance is hi − x, downwards x − lo: each crossed while it decreases.
+        if (hi < never) {
+            const double tau = first_entry_quadratic(hi - f.x[axis], -f.v[axis], -a[axis]);
+            if (tau < best) {
+                best = tau;
+                face = static_cast<std::uint8_t>(2 * axis + 1);
+            }
+        }
+        if (lo > -never) {
+            const double tau = first_entry_quadratic(f.x[axis] - lo, f.v[axis], a[axis]);
+            if (tau < best) {
+                best = tau;
+                face = static_cast<std::uint8_t>(2 * axis);
+            }
+        }
+    }
+    return best;
+}
+
+template <int D>
+void EdEngine<D>::integrate_kinetic(double t) {
+    const double tau = t - kinetic_time_;
+    if (tau == 0.0) {
+        return;
+    }
+    const double gp = gravity_.dot(momentum_);
+    const double mg2 = free_mass_ * gravity_.squaredNorm();
+    kinetic_integral_ += kinetic_ * tau + 0.5 * gp * tau * tau + mg2 * tau * tau * tau / 6.0;
+    kinetic_ += gp * tau + 0.5 * mg2 * tau * tau;
+    momentum_ += (free_mass_ * tau) * gravity_;
+    kinetic_time_ = t;
+}
+
+template <int D>
+void EdEngine<D>::count_collision(std::uint32_t i) {
+    // The collapse test: every collapse_block collisions of a grain must take at least
+    // collapse_block / R. Done before the collision changes anything, so that a failure leaves
+    // the state as it was.
+    const std::uint32_t c = counter_[i] + 1;
+    if (c % collapse_block == 0) {
+        if (now_ - block_start_[i] < collapse_block / model_.max_collision_rate) {
+            fail_collapse(i);
+        }
+        block_start_[i] = now_;
+    }
+    counter_[i] = c;
+    ++counts_.grain_collisions;
+}
+
+template <int D>
+void EdEngine<D>::rotate_to(std::uint32_t i, double t) {
+    orientation_[i] = rotated(orientation_[i], spin_[i], t - orientation_time_[i]);
+    orientation_time_[i] = t;
+}
+
+template <int D>
+void EdEngine<D>::record(std::uint32_t i, std::uint32_t j, const std::array<std::int32_t, D>& shift,
+                         const Vec<D>& normal, const Impact<D>& impact) {
+    const std::size_t cap = records_.size();
+    if (cap == 0) {
+        return;
+    }
+    records_[record_next_] = {i, j, shift, impact.sliding, normal, impact.impulse};
+    record_next_ = record_next_ + 1 == cap ? 0 : record_next_ + 1;
+    record_count_ = std::min(record_count_ + 1, cap);
+}
+
+template <int D>
+template <bool Fixed>
+void EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
+    if (Fixed && fixed_[i]) {
+        std::swap(i, j); // the free grain first: j is then the body of imposed motion, if any
+    }
+    Flight<D>& fi = flight_[i];
+    Flight<D>& fj = flight_[j];
+    // The image of j that touches i is the nearest one (at contact |ℓ_a| ≤ σ < L_a/2).
+    Vec<D> l = fj.x - fi.x;
+    std::array<std::int32_t, D> shift{};
+    for (int a = 0; a < D; ++a) {
+        if (period_[a] > 0.0) {
+            const double k = std::nearbyint(l[a] * inverse_period_[a]);
+            l[a] -= k * period_[a];
+            shift[a] = -static_cast<std::int32_t>(k);
+        }
+    }
+    const double distance = l.norm();
+    const double sigma = fi.radius + fj.radius;
+    if (sigma - distance > model_.overlap_tolerance) {
+        fail_overlap(i, j, sigma - distance);
+    }
+    const bool fixed_j = Fixed && fixed_[j];
+    count_collision(i);
+    if (!fixed_j) {
+        count_collision(j);
+    }
+    ++counts_.collisions;
+    const Vec<D> n = l / distance;
+    const double gn = std::min(l.dot(fj.v - fi.v), 0.0) / distance;
+    ImpactBody<D> bi{fi.v, spin_[i], inverse_mass_[i], inverse_inertia_[i], fi.radius};
+    ImpactBody<D> bj{fj.v, spin_[j], inverse_mass_[j], inverse_inertia_[j], fj.radius};
+    ImpactLaw law = model_.law;
+    const double tc = model_.tc;
+    if (tc > 0.0 &&
+        (now_ - last_collision_[i] < tc || (!fixed_j && now_ - last_collision_[j] < tc))) {
+        // TC model: no dissipation, normal or tangential (e_N = 1, no tangential impulse).
+        law = {1.0, -1.0, 0.0};
+        ++counts_.tc_elastic;
+    }
+    const Impact<D> impact = collision_impulse<D>(n, gn, bi, bj, law);
+    if (!impact.impulse.allFinite()) {
+        fail_impulse(i, j);
+    }
+    integrate_kinetic(now_);
+    const double before =
+        fi.v.squaredNorm() * mass_[i] + (fixed_j ? 0.0 : fj.v.squaredNorm() * mass_[j]);
+    rotate_to(i, now_);
+    rotate_to(j, now_);
+    apply_impulse<D>(n, impact.impulse, bi, bj);
+    fi.v = bi.v;
+    spin_[i] = bi.w;
+    last_collision_[i] = now_;
+    last_partner_[i] = j;
+    last_partner_[j] = i;
+    if (!fixed_j) {
+        fj.v = bj.v;
+        spin_[j] = bj.w;
+        last_collision_[j] = now_;
+        kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] + fj.v.squaredNorm() * mass_[j] - before);
+    } else {
+        kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] - before);
+        momentum_ -= impact.impulse;
+        // Work of the imposed motion: −P·u_j, u_j the velocity of j's contact point.
+        const Vec<D> uj = fj.v - fj.radius * cross(spin_[j], n);
+        boundary_work_ -= impact.impulse.dot(uj);
+    }
+    dissipated_ += impact.dissipated;
+    virial_ += l.dot(impact.impulse);
+    record(i, j, shift, n, impact);
+}
+
+template <int D>
+void EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
+    Flight<D>& fi = flight_[i];
+    const Wall<D>& wall = scene_.walls[w];
+    const Vec<D> p = wall.point + wall.velocity * now_;
+    const double gap = (fi.x - p).dot(wall.normal) - fi.radius;
+    const std::uint32_t body = static_cast<std::uint32_t>(n_ + w);
+    if (-gap > model_.overlap_tolerance) {
+        fail_overlap(i, body, -gap);
+    }
+    count_collision(i);
+    ++counts_.wall_collisions;
+    const Vec<D> n = -wall.normal; // from the grain to the wall
+    const double gn = std::min((fi.v - wall.velocity).dot(wall.normal), 0.0);
+    ImpactBody<D> bi{fi.v, spin_[i], inverse_mass_[i], inverse_inertia_[i], fi.radius};
+    ImpactBody<D> bw{wall.velocity, zero_spin<D>(), 0.0, 0.0, 0.0};
+    ImpactLaw law = model_.law;
+    if (model_.tc > 0.0 && now_ - last_collision_[i] < model_.tc) {
+        law = {1.0, -1.0, 0.0};
+        ++counts_.tc_elastic;
+    }
+    const Impact<D> impact = collision_impulse<D>(n, gn, bi, bw, law);
+    if (!impact.impulse.allFinite()) {
+        fail_impulse(i, body);
+    }
+    integrate_kinetic(now_);
+    const double before = fi.v.squaredNorm() * mass_[i];
+    rotate_to(i, now_);
+    apply_impulse<D>(n, impact.impulse, bi, bw);
+    fi.v = bi.v;
+    spin_[i] = bi.w;
+    last_collision_[i] = now_;
+    last_partner_[i] = body;
+    kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] - before);
+    momentum_ -= impact.impulse;
+    boundary_work_ -= impact.impulse.dot(wall.velocity);
+    dissipated_ += impact.dissipated;
+    record(i, body, std::array<std::int32_t, D>{}, n, impact);
+}
+
+template <int D>
+void EdEngine<D>::cross_face(std::uint32_t i, std::uint8_t face) {
+    const int axis = face / 2;
+    const int period = grid_.move_across(i, axis, (face & 1) != 0);
+    if (period != 0) {
+        flight_[i].x[axis] -= period * period_[axis];
+        image_[i][axis] += period;
+    }
+    ++counts_.crossings;
+}
+
+template <int D>
+template <bool Fixed>
+void EdEngine<D>::rebuild_list(std::uint32_t i) {
+    Flight<D>& f = flight_[i];
+    scene_.box.wrap(f.x, image_[i]);
+    centre_[i] = f.x;
+    grid_.remove(i);
+    grid_.insert(i, grid_.cell_of_point(f.x));
+    for (const std::uint32_t* e = lists_.begin(i); e != lists_.end(i); ++e) {
+        lists_.remove(NeighbourLists::grain_of(*e), i);
+    }
+    lists_.clear(i);
+    const bool fixed_i = Fixed && fixed_[i];
+    std::array<typename CellGrid<D>::Neighbour, 27> stencil;
+    const int cells = grid_.stencil(grid_.cell(i), stencil);
+    for (int c = 0; c < cells; ++c) {
+        const Vec<D> offset = offset_[stencil[c].shift];
+        for (std::uint32_t j = grid_.first(stencil[c].cell); j != CellGrid<D>::empty;
+             j = grid_.next(j)) {
+            if (j == i || (Fixed && fixed_i && fixed_[j])) {
+                continue;
+            }
+            const Vec<D> l = centre_[j] + offset - f.x;
+            const double cut = f.radius + flight_[j].radius + model_.skin;
+            if (l.squaredNorm() < cut * cut) {
+                lists_.add(i, j, stencil[c].shift);
+                lists_.add(j, i, shift_codes<D> - 1 - stencil[c].shift);
+            }
+        }
+    }
+    ++counts_.rebuilds;
+}
+
+// The handlers defined here are used only by this file's loop; the class's explicit
+// instantiation (ed_engine.cpp) cannot see them, so they are instantiated here.
+template void EdEngine<2>::predict_all();
+template void EdEngine<2>::run_until(double);
+template double EdEngine<2>::crossing_time(std::uint32_t, const Vec<2>&, std::uint8_t&) const;
+template void EdEngine<2>::integrate_kinetic(double);
+template void EdEngine<2>::count_collision(std::uint32_t);
+template void EdEngine<2>::rotate_to(std::uint32_t, double);
+template void EdEngine<2>::record(std::uint32_t, std::uint32_t, const std::array<std::int32_t, 2>&,
+                                  const Vec<2>&, const Impact<2>&);
+template void EdEngine<2>::collide_wall(std::uint32_t, std::uint32_t);
+template void EdEngine<2>::cross_face(std::uint32_t, std::uint8_t);
+template void EdEngine<3>::predict_all();
+template void EdEngine<3>::run_until(double);
+template double EdEngine<3>::crossing_time(std::uint32_t, const Vec<3>&, std::uint8_t&) const;
+template void EdEngine<3>::integrate_kinetic(double);
+template void EdEngine<3>::count_collision(std::uint32_t);
+template void EdEngine<3>::rotate_to(std::uint32_t, double);
+template void EdEngine<3>::record(std::uint32_t, std::uint32_t, const std::array<std::int32_t, 3>&,
+                                  const Vec<3>&, const Impact<3>&);
+template void EdEngine<3>::collide_wall(std::uint32_t, std::uint32_t);
+template void EdEngine<3>::cross_face(std::uint32_t, std::uint8_t);
+
+} // namespace grains::ed

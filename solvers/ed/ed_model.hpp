@@ -1,0 +1,70 @@
+#pragma once
+// What ed derives from a scene once, before running (docs/theory/ed.md gives the reasons and the
+// measurements behind every default):
+//
+//   collision law   e_N = [law] restitution, e_T = [law] tangential_restitution, μ = [law]
+//                   friction (Walton's model, solvers/ed/ed_collision.hpp); stiffnesses, the
+//                   Hertz parameters and cohesion are ignored (rigid grains, κ → ∞) and listed;
+//   neighbours      neighbour lists when the scene is dense and without gravity (φ ≥
+//                   lists_solid_fraction), cell lists otherwise; [ed] neighbours forces either;
+//   skin            of the neighbour lists: [ed] skin, else skin_fraction × the largest
+//                   diameter, kept below L_a − d_max on periodic axes (so that a grain meets
+//                   images of shift −1, 0, +1 only);
+//   TC model        t_c = [ed] tc (0: off);
+//   collapse bound  R = [ed] max_collision_rate, else 10⁴ v_s / d_min with v_s the largest of
+//                   the r.m.s. speed of the free grains, the speeds of walls and fixed grains and
+//                   √(|g| d_max) (1 if all vanish), and at least 100 / t_c with the TC model;
+//   watchdog        at most [ed] max_events_per_interval events per output interval, else
+//                   10⁷ + 10 R n_free Δt_out.
+#include "core/scene.hpp"
+#include "solvers/ed/ed_collision.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace grains {
+
+template <int D>
+struct EdModel {
+    ed::ImpactLaw law; // e_N, e_T, μ
+
+    bool lists = false;             // neighbour lists (true) or cell lists
+    std::string neighbours_why;     // one line: why lists or cells
+    double solid_fraction = 0.0;    // Σ grain volumes / box volume (NaN without a bounded region)
+    double skin = 0.0;              // neighbour-list skin (length), lists only
+    double d_max = 0.0;             // largest diameter
+    double d_min = 0.0;             // smallest diameter
+    double overlap_tolerance = 0.0; // absolute: overlaps below it are round-off (length)
+
+    double tc = 0.0;                 // TC model duration (time); 0: off
+    double max_collision_rate = 0.0; // R, collisions per grain per unit time
+    std::string rate_origin;         // "given" or how the automatic R was derived
+    std::uint64_t max_events_per_interval = 0;
+    std::size_t frame_collisions = 0;
+
+    std::vector<std::string> ignored; // inputs ed does not use, for the user
+};
+
+// Solid fraction at or above which neighbour lists are chosen automatically (no gravity).
+inline constexpr double lists_solid_fraction = 0.2;
+// Automatic skin, as a fraction of the largest diameter.
+inline constexpr double skin_fraction = 0.3;
+// Collisions per block of the collapse test: a grain collapses when N_c of its collisions take
+// less than N_c / R.
+inline constexpr std::uint32_t collapse_block = 1000;
+
+// Derives the model; throws SceneError when ed cannot run the scene (initial overlaps).
+template <int D>
+EdModel<D> make_ed_model(const Scene<D>& scene);
+
+// The line `grains check` prints for ed.
+template <int D>
+std::string describe_ed_timestep(const Scene<D>& scene);
+
+extern template EdModel<2> make_ed_model<2>(const Scene<2>&);
+extern template EdModel<3> make_ed_model<3>(const Scene<3>&);
+extern template std::string describe_ed_timestep<2>(const Scene<2>&);
+extern template std::string describe_ed_timestep<3>(const Scene<3>&);
+
+} // namespace grains

@@ -1,0 +1,64 @@
+#pragma once
+// ed: event-driven hard grains, `--method ed` (PHYSICS.md §2, docs/theory/ed.md).
+//
+// Rigid disks or spheres in exact free flight (straight lines, or parabolas under gravity)
+// between instantaneous binary collisions with e_N, e_T and μ (Walton's model); walls and fixed
+// grains are bodies of infinite mass in imposed motion. The engine (solvers/ed/ed_engine.hpp)
+// takes the events in time order; this class is its Method face: output instants, series,
+// frames and failures.
+//
+// Series (docs/theory/ed.md, "Series"): events (taken from the calendar, cumulated), collisions
+// (grain–grain) and wall_collisions (cumulated), tc_elastic_collisions, collisions_per_grain (the
+// mean over free grains of their collisions so far), pressure (kinetic + collisional virial over
+// the last output interval), dissipated_energy, boundary_work and energy_balance
+// (E_k + E_g + 𝒟 − 𝒲, constant to round-off).
+//
+// Frames: the grains at the output instant. Contacts are instantaneous, so a frame's contacts are
+// the collisions of the interval that ends at it (the last [ed] frame_collisions of them), each
+// with force = impulse / Δt_interval: summed over a complete interval, Σ ℓ ⊗ force / V is the
+// collisional stress of that interval. status is 1 (sticking branch) or 2 (sliding).
+//
+// Failure: the engine's RunFailure (inelastic collapse, missed collision, watchdog) is passed on
+// with the state synchronised at the failing event's time, which the driver writes as a last
+// frame.
+#include "core/method.hpp"
+#include "solvers/ed/ed_engine.hpp"
+#include "solvers/ed/ed_model.hpp"
+
+namespace grains {
+
+template <int D>
+class EventDriven final : public Method<D> {
+  public:
+    explicit EventDriven(const Scene<D>& scene);
+
+    std::string name() const override { return "ed"; }
+    std::vector<std::string> ignored_inputs() const override { return model_.ignored; }
+    std::vector<std::string> series_names() const override;
+
+    void start(State<D>& state) override;
+    void advance(State<D>& state, double until) override;
+    void series_values(std::span<double> out) const override;
+    void contacts(const State<D>& state, FrameContacts<D>& out) const override;
+    std::uint64_t steps() const override { return engine_.counts().events; }
+
+    const EdModel<D>& model() const { return model_; }
+    const ed::EdEngine<D>& engine() const { return engine_; }
+
+  private:
+    void close_interval(double t);
+
+    const Scene<D>& scene_;
+    EdModel<D> model_;
+    ed::EdEngine<D> engine_;
+    const State<D>* state_ = nullptr; // the state of the last advance, for series_values
+    double interval_start_ = 0.0;
+    double interval_ = 0.0;                                      // length of the last interval
+    double pressure_ = std::numeric_limits<double>::quiet_NaN(); // over the last interval
+    double volume_ = std::numeric_limits<double>::quiet_NaN();
+};
+
+extern template class EventDriven<2>;
+extern template class EventDriven<3>;
+
+} // namespace grains
