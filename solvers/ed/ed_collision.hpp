@@ -47,10 +47,12 @@ struct ImpactLaw {
 
 template <int D>
 struct Impact {
-    Vec<D> impulse = Vec<D>::Zero(); // P, on j (−P on i)
-    double normal_velocity = 0.0;    // g_n before the collision (< 0 approaching)
-    double dissipated = 0.0;         // 𝒟 ≥ 0
-    bool sliding = false;            // Coulomb's bound μ P_n was below the sticking impulse
+    Vec<D> impulse = Vec<D>::Zero();    // P = P_n n + P_t, on j (−P on i)
+    Vec<D> tangential = Vec<D>::Zero(); // P_t: the part that turns the grains
+    bool rough = false;                 // P_t ≠ 0 (else the spins are left exactly alone)
+    double normal_velocity = 0.0;       // g_n before the collision (< 0 approaching)
+    double dissipated = 0.0;            // 𝒟 ≥ 0
+    bool sliding = false;               // Coulomb's bound μ P_n was below the sticking impulse
 };
 
 // Relative velocity of the contact point of j with respect to that of i (see above).
@@ -88,20 +90,27 @@ inline Impact<D> collision_impulse(const Vec<D>& n, double gn, const ImpactBody<
     out.sliding = !(stick <= coulomb);
     const double p = out.sliding ? coulomb : stick;
     if (p > 0.0 && gt_norm > 0.0) {
-        out.impulse -= (p / gt_norm) * gt;
+        out.tangential = -(p / gt_norm) * gt;
+        out.rough = true;
+        out.impulse += out.tangential;
         out.dissipated += p * (gt_norm - 0.5 * p * inverse_m_t);
     }
     return out;
 }
 
-// Applies an impulse P on j (−P on i) to the two bodies' velocities and spins.
+// Applies the impulse P on j (−P on i) to the two bodies' velocities and spins. The spins see
+// n × P = n × P_t, computed from P_t: a smooth collision leaves them exactly as they were (n × P
+// from P = P_n n would leave round-off spins).
 template <int D>
-inline void apply_impulse(const Vec<D>& n, const Vec<D>& P, ImpactBody<D>& i, ImpactBody<D>& j) {
-    const auto nxP = cross(n, P);
-    i.v -= i.inverse_mass * P;
-    j.v += j.inverse_mass * P;
-    i.w -= (i.radius * i.inverse_inertia) * nxP;
-    j.w -= (j.radius * j.inverse_inertia) * nxP;
+inline void apply_impulse(const Vec<D>& n, const Impact<D>& impact, ImpactBody<D>& i,
+                          ImpactBody<D>& j) {
+    i.v -= i.inverse_mass * impact.impulse;
+    j.v += j.inverse_mass * impact.impulse;
+    if (impact.rough) {
+        const auto nxP = cross(n, impact.tangential);
+        i.w -= (i.radius * i.inverse_inertia) * nxP;
+        j.w -= (j.radius * j.inverse_inertia) * nxP;
+    }
 }
 
 } // namespace grains::ed

@@ -109,8 +109,9 @@ void EdEngine<D>::start() {
 template <int D>
 void EdEngine<D>::build_lists() {
     const std::size_t n = n_;
-    // 2D disks have at most ~12 neighbours within a skin of 0.3 d, 3D spheres ~30: the stride
-    // starts there and grows if a list ever overflows.
+    // Within r_i + r_j + skin (0.5 d) of a grain's centre there are at most ~8 disks or ~17
+    // spheres even at random close packing: the stride starts above that and grows if a list
+    // ever overflows (polydisperse grains).
     lists_.reset(n, D == 2 ? 12 : 32);
     std::array<typename CellGrid<D>::Neighbour, 27> stencil{};
     for (std::uint32_t i = 0; i < n; ++i) {

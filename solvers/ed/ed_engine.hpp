@@ -40,6 +40,7 @@
 #include "solvers/ed/ed_aligned.hpp"
 #include "solvers/ed/ed_cell_grid.hpp"
 #include "solvers/ed/ed_collision.hpp"
+#include "solvers/ed/ed_event_calendar.hpp"
 #include "solvers/ed/ed_event_heap.hpp"
 #include "solvers/ed/ed_model.hpp"
 #include "solvers/ed/ed_neighbour_lists.hpp"
@@ -91,6 +92,15 @@ struct EdCounts {
     std::uint64_t rebuilds = 0;         // neighbour-list rebuilds (neighbour lists)
     std::uint64_t grain_collisions = 0; // Σ over free grains of their collisions
 };
+
+// The calendar ed runs with: the 4-ary heap, as fast as the calendar queue at 10⁴ and 10⁵ grains
+// and faster at 10⁶ (docs/theory/ed.md, "Event calendar"); -DGRAINS_ED_CALENDAR_QUEUE builds
+// ed with the calendar queue, for that comparison.
+#ifdef GRAINS_ED_CALENDAR_QUEUE
+using Calendar = EventCalendar;
+#else
+using Calendar = EventHeap;
+#endif
 
 template <int D>
 class EdEngine {
@@ -183,7 +193,7 @@ class EdEngine {
     std::vector<Flight<D>, CacheAligned<Flight<D>>> flight_;
     std::vector<std::uint32_t> counter_; // collisions of each free grain (fixed grains: 0)
     std::vector<Event> event_;
-    EventHeap calendar_;
+    Calendar calendar_;
     // Per grain, read by collisions only.
     std::vector<Spin<D>> spin_;
     std::vector<Orientation<D>> orientation_;

@@ -55,7 +55,7 @@ void EdEngine<D>::loop(double until) {
     }
     std::uint64_t interval_events = 0;
     for (;;) {
-        const EventHeap::Entry top = calendar_.top();
+        const Calendar::Entry top = calendar_.top();
         if (!(top.time <= until)) {
             break;
         }
@@ -327,17 +327,21 @@ void EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     integrate_kinetic(now_);
     const double before =
         fi.v.squaredNorm() * mass_[i] + (fixed_j ? 0.0 : fj.v.squaredNorm() * mass_[j]);
-    rotate_to(i, now_);
-    rotate_to(j, now_);
-    apply_impulse<D>(n, impact.impulse, bi, bj);
+    apply_impulse<D>(n, impact, bi, bj);
     fi.v = bi.v;
-    spin_[i] = bi.w;
+    if (impact.rough) {
+        rotate_to(i, now_); // orientations turned with the old spins up to now
+        rotate_to(j, now_);
+        spin_[i] = bi.w;
+        if (!fixed_j) {
+            spin_[j] = bj.w;
+        }
+    }
     last_collision_[i] = now_;
     last_partner_[i] = j;
     last_partner_[j] = i;
     if (!fixed_j) {
         fj.v = bj.v;
-        spin_[j] = bj.w;
         last_collision_[j] = now_;
         kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] + fj.v.squaredNorm() * mass_[j] - before);
     } else {
@@ -379,10 +383,12 @@ void EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
     }
     integrate_kinetic(now_);
     const double before = fi.v.squaredNorm() * mass_[i];
-    rotate_to(i, now_);
-    apply_impulse<D>(n, impact.impulse, bi, bw);
+    apply_impulse<D>(n, impact, bi, bw);
     fi.v = bi.v;
-    spin_[i] = bi.w;
+    if (impact.rough) {
+        rotate_to(i, now_);
+        spin_[i] = bi.w;
+    }
     last_collision_[i] = now_;
     last_partner_[i] = body;
     kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] - before);

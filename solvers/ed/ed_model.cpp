@@ -115,17 +115,17 @@ EdModel<D> make_ed_model(const Scene<D>& scene) {
         if (gravity) {
             model.lists = false;
             model.neighbours_why = "cell lists (automatic: gravity)";
-        } else if (model.solid_fraction >= lists_solid_fraction) {
+        } else if (model.solid_fraction >= lists_solid_fraction(D)) {
             model.lists = true;
             model.neighbours_why = "neighbour lists (automatic: φ = " + g(model.solid_fraction) +
-                                   " ≥ " + g(lists_solid_fraction) + ")";
+                                   " ≥ " + g(lists_solid_fraction(D)) + ")";
         } else {
             model.lists = false;
             model.neighbours_why =
                 "cell lists (automatic: " +
                 (std::isnan(model.solid_fraction)
                      ? std::string("no box")
-                     : "φ = " + g(model.solid_fraction) + " < " + g(lists_solid_fraction)) +
+                     : "φ = " + g(model.solid_fraction) + " < " + g(lists_solid_fraction(D))) +
                 ")";
         }
         break;

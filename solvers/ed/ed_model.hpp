@@ -6,7 +6,8 @@
 //                   friction (Walton's model, solvers/ed/ed_collision.hpp); stiffnesses, the
 //                   Hertz parameters and cohesion are ignored (rigid grains, κ → ∞) and listed;
 //   neighbours      neighbour lists when the scene is dense and without gravity (φ ≥
-//                   lists_solid_fraction), cell lists otherwise; [ed] neighbours forces either;
+//                   lists_solid_fraction(D)), cell lists otherwise; [ed] neighbours forces
+//                   either;
 //   skin            of the neighbour lists: [ed] skin, else skin_fraction × the largest
 //                   diameter, kept below L_a − d_max on periodic axes (so that a grain meets
 //                   images of shift −1, 0, +1 only);
@@ -46,10 +47,16 @@ struct EdModel {
     std::vector<std::string> ignored; // inputs ed does not use, for the user
 };
 
-// Solid fraction at or above which neighbour lists are chosen automatically (no gravity).
-inline constexpr double lists_solid_fraction = 0.2;
-// Automatic skin, as a fraction of the largest diameter.
-inline constexpr double skin_fraction = 0.3;
+// Solid fraction at or above which neighbour lists are chosen automatically (no gravity): where
+// they became faster than cell lists on elastic monodisperse gases (docs/performance.md, "ed:
+// collisions per second": in 3D even at φ = 0.45, 1.5 times faster at 0.5; in 2D cells faster
+// up to 0.45, lists 10 % faster at 0.7).
+constexpr double lists_solid_fraction(int dimension) {
+    return dimension == 3 ? 0.45 : 0.65;
+}
+// Automatic skin, as a fraction of the largest diameter: 0.5 was 10–25 % faster than 0.3 and
+// than 0.7 or 1 on spheres at φ = 0.45 (Smallenburg's shell of 1.5 σ is the same skin).
+inline constexpr double skin_fraction = 0.5;
 // Collisions per block of the collapse test: a grain collapses when N_c of its collisions take
 // less than N_c / R.
 inline constexpr std::uint32_t collapse_block = 1000;

@@ -153,7 +153,7 @@ void check_branches(bool wall) {
 
         // Apply with the library, compare with Newton–Euler, and check the balances.
         ImpactBody<D> bi = body(gi), bj = body(gj, wall);
-        apply_impulse<D>(n, impact.impulse, bi, bj);
+        apply_impulse<D>(n, impact, bi, bj);
         Grain<D> ai = gi, aj = gj;
         push<D>(ai, aj, n, impact.impulse, wall);
         CHECK((bi.v - ai.v).norm() < 1e-13);

@@ -155,7 +155,7 @@ TEST_CASE("an oblique rough collision through a periodic image, at the exact tim
                              1 / s.grains.inertia[1], 0.4};
         const ed::Impact<3> impact = ed::collision_impulse<3>(
             n, u.dot(n), bi, bj, {s.law.restitution, s.law.tangential_restitution, 0.3});
-        ed::apply_impulse<3>(n, impact.impulse, bi, bj);
+        ed::apply_impulse<3>(n, impact, bi, bj);
 
         EventDriven<3> ed(s);
         State<3> st = s.initial;
@@ -383,11 +383,11 @@ TEST_CASE("the event watchdog stops a run that takes too many events", "[solvers
     spec.grains = 100;
     spec.solid_fraction = 0.3;
     Scene<2> s = granular_gas<2>(spec);
-    s.ed.max_events_per_interval = 500;
+    s.ed.max_events_per_interval = 100; // fewer than the first interval takes
     EventDriven<2> ed(s);
     const RunResult<2> result = run<2>(s, ed, RunOptions{});
     REQUIRE(result.summary.failed);
-    CHECK(result.summary.failure.find("more than 500 events in the output interval") == 4);
+    CHECK(result.summary.failure.find("more than 100 events in the output interval") == 4);
     CHECK(result.summary.failure.find("[ed] max_events_per_interval") != std::string::npos);
     CHECK(result.summary.frames == 2); // t = 0, and the state where it stopped
 }
