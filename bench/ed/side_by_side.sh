@@ -61,6 +61,6 @@ PY
 edmd=$(cd "$build" && ./md 2>&1 >/dev/null | awk '/EDMD collisions/ {print $3}' | sort -g |
        awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')
 ed=$("$bench" --dimension 3 --sizes "$n" --phi "$phi" --neighbours lists --repeats "$repeats" |
-     sed -n 's/.*lists *\([0-9.e+]*\) coll\/s.*/\1/p')
+     awk '{for (k = 2; k <= NF; k++) if ($k == "coll/s") {print $(k - 1); exit}}')
 echo "n = $n, phi = $phi: ed $ed coll/s, EDMD $edmd coll/s (median of $repeats, CPU time)"
 /usr/bin/python3 -c "print('ratio ed / EDMD = %.3f' % ($ed / $edmd))"

@@ -49,10 +49,11 @@ struct EdModel {
 
 // Solid fraction at or above which neighbour lists are chosen automatically (no gravity): where
 // they became faster than cell lists on elastic monodisperse gases (docs/performance.md, "ed:
-// collisions per second": in 3D even at φ = 0.45, 1.5 times faster at 0.5; in 2D cells faster
-// up to 0.45, lists 10 % faster at 0.7).
+// collisions per second": in 3D cells faster at φ = 0.25, even at 0.45, lists 1.5 times faster
+// at 0.5; in 2D cells faster up to 0.45, lists 10 % faster at 0.7). 0.44 rather than 0.45: a
+// gas built at φ = 0.45 must not fall on either side by round-off.
 constexpr double lists_solid_fraction(int dimension) {
-    return dimension == 3 ? 0.45 : 0.65;
+    return dimension == 3 ? 0.44 : 0.65;
 }
 // Automatic skin, as a fraction of the largest diameter: 0.5 was 10–25 % faster than 0.3 and
 // than 0.7 or 1 on spheres at φ = 0.45 (Smallenburg's shell of 1.5 σ is the same skin).
