@@ -1,6 +1,7 @@
 #include "solvers/registry.hpp"
 
 #include "core/errors.hpp"
+#include "solvers/cd/contact_dynamics.hpp"
 #include "solvers/ed/ed_model.hpp"
 #include "solvers/ed/event_driven.hpp"
 #include "solvers/free/free_flight.hpp"
@@ -9,7 +10,9 @@
 
 namespace grains {
 
-std::vector<std::string> method_names() { return {"free", "md", "ed"}; }
+std::vector<std::string> method_names() {
+    return {"free", "md", "cd", "ed"};
+}
 
 std::string method_summary(const std::string& name) {
     if (name == "free") {
@@ -17,6 +20,9 @@ std::string method_summary(const std::string& name) {
     }
     if (name == "md") {
         return "soft-contact molecular dynamics (linear or Hertz–Mindlin, Coulomb, damping)";
+    }
+    if (name == "cd") {
+        return "Moreau–Jean contact dynamics of rigid grains (nsgs or apgd)";
     }
     if (name == "ed") {
         return "event-driven hard grains (exact flights, Walton's rough collisions, TC model)";
@@ -31,6 +37,9 @@ std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& 
     }
     if (name == "md") {
         return std::make_unique<MolecularDynamics<D>>(scene);
+    }
+    if (name == "cd") {
+        return std::make_unique<ContactDynamics<D>>(scene);
     }
     if (name == "ed") {
         return std::make_unique<EventDriven<D>>(scene);
@@ -50,6 +59,11 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
     }
     if (name == "md") {
         return describe_md_timestep<D>(scene);
+    }
+    if (name == "cd") {
+        return scene.cd.timestep > 0.0
+                   ? std::to_string(scene.cd.timestep) + " ([cd] timestep, fixed)"
+                   : std::string("cannot run: [cd] timestep is required");
     }
     if (name == "ed") {
         return describe_ed_timestep<D>(scene);

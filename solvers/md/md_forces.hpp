@@ -34,6 +34,7 @@
 // nothing (most candidates of a Verlet list are such pairs).
 #include "core/contact_network.hpp"
 #include "core/scene.hpp"
+#include "core/verlet_list.hpp"
 #include "laws/coulomb.hpp"
 #include "laws/tangential_history.hpp"
 
@@ -44,15 +45,22 @@
 
 namespace grains {
 
-// What the contact loop reads of a grain, packed (a hot array, Box2D's b2BodyState): 128 bytes
-// in 3D, two cache lines per neighbour instead of one per field.
-//   x        position
-//   v, w     velocity and spin of the half step, v_{k−1/2}: (x_k − x_{k−1})/Δt
-//   v_end,   the estimate v_{k−1/2} + F_{k−1} Δt/2m of the velocity at t_k (O(Δt²)), w_end alike
+// What the contact loop reads of a grain, in two hot arrays (Box2D's b2BodyState, split once
+// more by what each candidate pair needs):
+//   MdSphere  x, radius: all that the overlap test of a candidate pair reads — 32 bytes in 3D,
+//             so that the positions of 3·10⁴ grains stay in a 1 MB cache while the Verlet
+//             list's mostly open candidates are tested;
+//   MdBody    the velocities, read only by touching pairs and by the integrator:
+//     v, w    velocity and spin of the half step, v_{k−1/2}: (x_k − x_{k−1})/Δt
+//     v_end,  the estimate v_{k−1/2} + F_{k−1} Δt/2m of the velocity at t_k (O(Δt²)), w_end alike
 template <int D>
-struct MdBody {
+struct MdSphere {
     Vec<D> x;
     double radius;
+};
+
+template <int D>
+struct MdBody {
     Vec<D> v;
     Vec<D> v_end;
     Spin<D> w;
@@ -62,33 +70,28 @@ struct MdBody {
 // Per-grain arrays of md other than the hot ones (n entries each).
 template <int D>
 struct MdGrains {
+    std::vector<MdSphere<D>> sphere;
     std::vector<MdBody<D>> body;
     std::vector<double> inverse_mass;    // 0 for fixed grains
     std::vector<double> inverse_inertia; // 0 for fixed grains
+    std::vector<Vec<D>> weight;          // m g, 0 for fixed grains (no division in the loop)
     std::vector<Vec<D>> force;           // total force of the last evaluation
     std::vector<Spin<D>> torque;         // total torque of the last evaluation
-    std::vector<Vec<D>> reference;       // position at the last neighbour rebuild
     std::vector<double> dissipated;      // energy dissipated by grain i's contacts, cumulated
     std::vector<double> boundary_work;   // work of the boundary on grain i's contacts, cumulated
 };
 
-// Per-contact arrays of md, in the network's order (contact c of grain i in [first[i], first[i+1]).
+// Per-contact arrays of md, in the order of the Verlet list (core/verlet_list.hpp), which also
+// holds the indices (first, body, shift…).
 template <int D>
 struct MdContacts {
-    static constexpr int shift_codes = D == 2 ? 9 : 27;
-
-    std::vector<std::uint32_t> first;         // (n + 1)
-    std::vector<std::uint32_t> j_first;       // (n + 1) transposed index: grain-grain contacts of j
-    std::vector<std::uint32_t> j_contacts;    // (grain–grain contacts) contact indices, ascending
-    std::vector<std::uint32_t> body;          // (m) j: grain, or n + w
-    std::vector<std::uint8_t> shift;          // (m) code Σ (s_a + 1) 3^a of the raw periodic shift
-    std::array<Vec<D>, shift_codes> offset{}; // s ⊙ L for each code, fixed between rebuilds
     std::vector<double> damping;              // (m) α_c
     std::vector<double> normal_stiffness;     // (m) Hertz k_c (unused by the linear law)
     std::vector<double> tangential_stiffness; // (m) Mindlin k_t,c (unused by the linear law)
     std::vector<double> cohesion;             // (m) γ √d* (empty without cohesion)
     std::vector<Vec<D>> normal;               // (m) n of the last evaluation, carried
     std::vector<Spin<D>> torque_j;            // (m) τ_j of the last evaluation
+    std::vector<double> overlap;              // (m) h of the last evaluation, carried (Hertz only)
 };
 
 struct MdStepContext {
@@ -103,12 +106,14 @@ struct MdStepContext {
 template <int D, NormalLaw Law, bool Cohesive>
 inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const State<D>& state,
                               const MdStepContext& ctx, MdGrains<D>& grains,
-                              MdContacts<D>& contacts, ContactNetwork<D>& network) {
+                              MdContacts<D>& contacts, VerletList<D>& list) {
+    ContactNetwork<D>& network = list.network();
     const std::size_t n = grains.body.size();
+    const MdSphere<D>& si = grains.sphere[i];
     const MdBody<D>& bi = grains.body[i];
     const double inverse_mass = grains.inverse_mass[i];
     const bool i_free = inverse_mass > 0.0;
-    Vec<D> force = i_free ? Vec<D>(scene.gravity / inverse_mass) : Vec<D>::Zero();
+    Vec<D> force = grains.weight[i];
     Spin<D> torque = zero_spin<D>();
     double dissipated = 0.0, boundary_work = 0.0;
 
@@ -116,17 +121,19 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
     std::span<Vec<D>> history = network.tangential_history();
     std::span<ContactStatus> status = network.status();
 
-    for (std::uint32_t c = contacts.first[i]; c < contacts.first[i + 1]; ++c) {
-        const std::uint32_t j = contacts.body[c];
+    for (std::uint32_t c = list.first[i]; c < list.first[i + 1]; ++c) {
+        const std::uint32_t j = list.body[c];
         const bool wall = j >= n;
         Vec<D> nrm;
         double h;
         const MdBody<D>* bj = nullptr;
+        double rj = 0.0;
         Vec<D> vj, vj_end;
         if (!wall) {
-            bj = &grains.body[j];
-            const Vec<D> l = bj->x + contacts.offset[contacts.shift[c]] - bi.x;
-            const double reach = bi.radius + bj->radius;
+            const MdSphere<D>& sj = grains.sphere[j];
+            const Vec<D> l = sj.x + list.offset[list.shift[c]] - si.x;
+            rj = sj.radius;
+            const double reach = si.radius + rj;
             const double l2 = l.squaredNorm();
             if (l2 >= reach * reach) {
                 if (status[c] != ContactStatus::open) {
@@ -139,12 +146,13 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
             const double dist = std::sqrt(l2);
             nrm = l / dist;
             h = reach - dist;
+            bj = &grains.body[j];
             vj = bj->v;
             vj_end = bj->v_end;
         } else {
             const std::size_t w = j - n;
             const Wall<D>& wl = scene.walls[w];
-            h = bi.radius - (bi.x - state.wall_point[w]).dot(wl.normal);
+            h = si.radius - (si.x - state.wall_point[w]).dot(wl.normal);
             if (h <= 0.0) {
                 if (status[c] != ContactStatus::open) {
                     status[c] = ContactStatus::open;
@@ -158,8 +166,8 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
         }
         const Spin<D> wj = wall ? zero_spin<D>() : bj->w;
         const Spin<D> wj_end = wall ? zero_spin<D>() : bj->w_end;
-        const double ai = bi.radius - 0.5 * h;
-        const double aj = wall ? 0.0 : bj->radius - 0.5 * h;
+        const double ai = si.radius - 0.5 * h;
+        const double aj = wall ? 0.0 : rj - 0.5 * h;
         const Vec<D> vci = bi.v + cross(bi.w, nrm) * ai; // v_i + ω_i × (a_i n)
         const Vec<D> vcj = vj - cross(wj, nrm) * aj;     // v_j + ω_j × (−a_j n)
         const Vec<D> u = vcj - vci;
@@ -176,7 +184,12 @@ inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const Stat
         } else {
             const double sh = std::sqrt(h);
             fe = contacts.normal_stiffness[c] * h * sh;
-            kt = contacts.tangential_stiffness[c] * sh;
+            // Mindlin k_t ∝ √h at the mid-step overlap, (h_k + h_{k+1})/2 (h_k = 0 for a new
+            // contact): with the end-of-step overlap the sticking branch is first order in Δt
+            // (the spin of Chung & Ooi's test 5 was 4 % low at τ_c/200; 0.4 % at mid-step).
+            const double h_before = status[c] != ContactStatus::open ? contacts.overlap[c] : 0.0;
+            kt = contacts.tangential_stiffness[c] * std::sqrt(0.5 * (h + h_before));
+            contacts.overlap[c] = h;
         }
         double damping = contacts.damping[c];
         if constexpr (Law == NormalLaw::hertz) {

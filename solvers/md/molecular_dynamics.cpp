@@ -36,22 +36,11 @@ bool finite_spin(const Vec<3>& w) {
     return w.allFinite();
 }
 
-// Code of a raw periodic shift s ∈ {−1, 0, 1}^D: Σ (s_a + 1) 3^a.
-template <int D>
-std::uint8_t shift_code(const ImageCount<D>& s) {
-    int code = 0;
-    for (int a = D - 1; a >= 0; --a) {
-        code = 3 * code + (s[a] + 1);
-    }
-    return static_cast<std::uint8_t>(code);
-}
-
 } // namespace
 
 template <int D>
 MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
-    : scene_(scene), model_(make_md_model(scene)),
-      network_(scene.grain_count(), scene.wall_count()) {
+    : scene_(scene), model_(make_md_model(scene)), list_(scene, model_.skin) {
     if (!scene.md.allow_initial_overlap && scene.grain_count() > 0) {
         const InitialOverlaps overlaps = find_initial_overlaps(scene);
         if (overlaps.count > 0) {
@@ -60,18 +49,21 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
         }
     }
     const std::size_t n = scene.grain_count();
+    grains_.sphere.resize(n);
     grains_.body.resize(n);
     grains_.inverse_mass.resize(n);
     grains_.inverse_inertia.resize(n);
+    grains_.weight.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        grains_.body[i].radius = 0.5 * scene.grains.diameter[i];
+        grains_.sphere[i].radius = 0.5 * scene.grains.diameter[i];
         const bool fixed = scene.grains.fixed[i] != 0;
         grains_.inverse_mass[i] = fixed ? 0.0 : 1.0 / scene.grains.mass[i];
         grains_.inverse_inertia[i] = fixed ? 0.0 : 1.0 / scene.grains.inertia[i];
+        grains_.weight[i] =
+            fixed ? Vec<D>(Vec<D>::Zero()) : Vec<D>(scene.grains.mass[i] * scene.gravity);
     }
     grains_.force.assign(n, Vec<D>::Zero());
     grains_.torque.assign(n, zero_spin<D>());
-    grains_.reference.assign(n, Vec<D>::Zero());
     grains_.dissipated.assign(n, 0.0);
     grains_.boundary_work.assign(n, 0.0);
 }
@@ -90,7 +82,7 @@ void MolecularDynamics<D>::start(State<D>& state) {
     state.time = 0.0;
     for (std::size_t i = 0; i < state.size(); ++i) {
         MdBody<D>& b = grains_.body[i];
-        b.x = state.position[i];
+        grains_.sphere[i].x = state.position[i];
         b.v = b.v_end = state.velocity[i];
         b.w = b.w_end = state.angular_velocity[i];
     }
@@ -103,19 +95,15 @@ template <int D>
 void MolecularDynamics<D>::advance(State<D>& state, double until) {
     state_ = &state;
     const double dt = model_.timestep;
-    const double half_skin2 = 0.25 * model_.skin * model_.skin;
     // Steps land on the grid t_k = k Δt; a step that reaches `until` up to round-off is taken.
     while (static_cast<double>(step_ + 1) * dt <= until + 1e-9 * dt) {
         update(state);
         ++step_;
         state.time = static_cast<double>(step_) * dt;
-        double wall_displacement2 = 0.0;
         for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
             state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
-            wall_displacement2 = std::max(wall_displacement2,
-                                          (state.wall_point[w] - wall_reference_[w]).squaredNorm());
         }
-        if (max_displacement2_ > half_skin2 || wall_displacement2 > half_skin2) {
+        if (list_.stale(max_displacement2_, state)) {
             rebuild(state);
         }
         evaluate_forces(state, dt);
@@ -154,14 +142,15 @@ void MolecularDynamics<D>::update(State<D>& state) {
             b.v_end = b.v + (0.5 * dt * inverse_mass) * force;
             b.w_end = b.w + (0.5 * dt * inverse_inertia) * torque;
             // More than a diameter in one step, or anything not finite, is a divergence.
-            const double d = 2.0 * b.radius;
+            const double d = 2.0 * grains_.sphere[i].radius;
             if (!finite<D>(force) || !finite_spin(b.w) || !((b.v * dt).squaredNorm() <= d * d)) {
                 bad = std::min(bad, i);
             }
         }
-        b.x += dt * b.v;
+        Vec<D>& x = grains_.sphere[i].x;
+        x += dt * b.v;
         state.orientation[i] = rotated(state.orientation[i], b.w, dt);
-        max2 = std::max(max2, (b.x - grains_.reference[i]).squaredNorm());
+        max2 = std::max(max2, (x - list_.reference()[i]).squaredNorm());
     }
     max_displacement2_ = max2;
     if (bad < n) {
@@ -172,11 +161,12 @@ void MolecularDynamics<D>::update(State<D>& state) {
 template <int D>
 void MolecularDynamics<D>::check_divergence(const State<D>& state, std::size_t i) const {
     const MdBody<D>& b = grains_.body[i];
+    const double radius = grains_.sphere[i].radius;
     const Vec<D>& force = grains_.force[i];
     throw RunFailure("md diverged at step " + std::to_string(step_ + 1) +
                      " (t = " + g(state.time + model_.timestep) + "): grain " + std::to_string(i) +
                      (finite<D>(force)
-                          ? " would move by " + g(b.v.norm() * model_.timestep / (2 * b.radius)) +
+                          ? " would move by " + g(b.v.norm() * model_.timestep / (2 * radius)) +
                                 " diameters in one step (|F| = " + g(force.norm()) + ")"
                           : " has a non-finite force") +
                      "; the time step may be too large or the grains too soft");
@@ -187,7 +177,7 @@ void MolecularDynamics<D>::synchronise(State<D>& state) const {
     const double half = 0.5 * model_.timestep;
     for (std::size_t i = 0; i < grains_.body.size(); ++i) {
         const MdBody<D>& b = grains_.body[i];
-        state.position[i] = b.x;
+        state.position[i] = grains_.sphere[i].x;
         if (started_) {
             Vec<D> force;
             Spin<D> torque;
@@ -204,69 +194,31 @@ void MolecularDynamics<D>::synchronise(State<D>& state) const {
 template <int D>
 void MolecularDynamics<D>::rebuild(State<D>& state) {
     const std::size_t n = state.size();
+    positions_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        state.position[i] = grains_.body[i].x;
-        scene_.box.wrap(state.position[i], state.image[i]);
-        grains_.body[i].x = state.position[i];
+        positions_[i] = grains_.sphere[i].x;
     }
-    search_.rebuild(scene_.box, state.position, scene_.grains.diameter, model_.skin);
-    search_.find_wall_candidates(scene_.walls, state.wall_point, state.position,
-                                 scene_.grains.diameter, model_.skin);
-    const std::vector<std::uint8_t>& fixed = scene_.grains.fixed;
-    contact_keys_from_candidates<D>(
-        search_.pairs(), search_.wall_candidates(), std::span<const ImageCount<D>>(state.image),
-        scene_.walls.size(), keys_,
-        [&fixed](const CandidatePair& p) { return !(fixed[p.i] && fixed[p.j]); },
-        [&fixed](const WallCandidate& w) { return !fixed[w.grain]; });
-    network_.update(keys_);
-    network_.carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
-    network_.carry(contacts_.torque_j, zero_spin<D>());
+    list_.rebuild(positions_, state);
+    for (std::size_t i = 0; i < n; ++i) {
+        grains_.sphere[i].x = positions_[i];
+    }
+    list_.network().carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
+    list_.network().carry(contacts_.torque_j, zero_spin<D>());
+    if (model_.law == NormalLaw::hertz) {
+        list_.network().carry(contacts_.overlap, 0.0);
+    }
     set_contact_parameters(state);
-    grains_.reference = state.position;
-    wall_reference_ = state.wall_point;
     max_displacement2_ = 0.0;
-    ++rebuilds_;
 }
 
 template <int D>
 void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
     const std::size_t n = state.size();
-    const std::span<const ContactKey> keys = network_.keys();
+    const std::span<const ContactKey> keys = list_.network().keys();
     const std::size_t m = keys.size();
     MdContacts<D>& c = contacts_;
-    c.first.assign(n + 1, 0);
-    c.j_first.assign(n + 1, 0);
-    for (const ContactKey& k : keys) {
-        ++c.first[k.i + 1];
-        if (k.j < n) {
-            ++c.j_first[k.j + 1];
-        }
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-        c.first[i + 1] += c.first[i];
-        c.j_first[i + 1] += c.j_first[i];
-    }
-    c.j_contacts.resize(c.j_first[n]);
-    {
-        std::vector<std::uint32_t>& cursor = c.body; // reused as scratch before being filled
-        cursor.assign(c.j_first.begin(), c.j_first.end() - 1);
-        for (std::size_t k = 0; k < m; ++k) {
-            if (keys[k].j < n) {
-                c.j_contacts[cursor[keys[k].j]++] = static_cast<std::uint32_t>(k);
-            }
-        }
-    }
-    for (int code = 0; code < MdContacts<D>::shift_codes; ++code) {
-        ImageCount<D> s;
-        for (int a = 0, rest = code; a < D; ++a, rest /= 3) {
-            s[a] = rest % 3 - 1;
-        }
-        c.offset[code] = scene_.box.offset(s);
-    }
     const MdModel<D>& md = model_;
     const bool hertz = md.law == NormalLaw::hertz;
-    c.body.resize(m);
-    c.shift.resize(m);
     c.damping.resize(m);
     c.normal_stiffness.resize(hertz ? m : 0);
     c.tangential_stiffness.resize(hertz ? m : 0);
@@ -276,22 +228,19 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
     for (std::size_t k = 0; k < m; ++k) {
         const ContactKey& key = keys[k];
         const std::uint32_t i = key.i, j = key.j;
-        c.body[k] = j;
         const bool wall = j >= n;
-        const double ri = grains_.body[i].radius;
+        const double ri = grains_.sphere[i].radius;
         double inverse_mass_sum = grains_.inverse_mass[i];
         double r_star, d_star;
         hertz_mindlin::Material other = md.grain_material;
         if (wall) {
-            c.shift[k] = shift_code<D>(ImageCount<D>::Zero());
             r_star = ri;
             d_star = 2.0 * d[i];
             if (!md.wall_material.empty()) {
                 other = md.wall_material[j - n];
             }
         } else {
-            c.shift[k] = shift_code<D>(contact_shift<D>(key, state.image));
-            const double rj = grains_.body[j].radius;
+            const double rj = grains_.sphere[j].radius;
             inverse_mass_sum += grains_.inverse_mass[j];
             r_star = ri * rj / (ri + rj);
             d_star = 2.0 * d[i] * d[j] / (d[i] + d[j]);
@@ -320,7 +269,7 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
 #pragma omp parallel for schedule(static) if (n >= parallel_threshold)
         for (std::size_t i = 0; i < n; ++i) {
             contact_forces_of<D, Law, Cohesive>(static_cast<std::uint32_t>(i), scene_, state, ctx,
-                                                grains_, contacts_, network_);
+                                                grains_, contacts_, list_);
         }
     };
     const bool cohesive = model_.cohesion > 0.0;
@@ -336,12 +285,18 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
 template <int D>
 void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const {
     // Grain i's own share, summed by the contact loop, then the shares of the contacts where it
-    // is the second body, in ascending contact order.
+    // is the second body, in ascending contact order. Most candidates of a Verlet list are open:
+    // their status (one byte a contact, an array that stays in cache) is read first, so that
+    // only touching contacts fetch their force and torque (48 bytes each, scattered).
     force = grains_.force[i];
     torque = grains_.torque[i];
-    const std::span<const Vec<D>> f = network_.force();
-    for (std::uint32_t k = contacts_.j_first[i]; k < contacts_.j_first[i + 1]; ++k) {
-        const std::uint32_t c = contacts_.j_contacts[k];
+    const std::span<const Vec<D>> f = list_.network().force();
+    const std::span<const ContactStatus> status = list_.network().status();
+    for (std::uint32_t k = list_.j_first[i]; k < list_.j_first[i + 1]; ++k) {
+        const std::uint32_t c = list_.j_contacts[k];
+        if (status[c] == ContactStatus::open) {
+            continue;
+        }
         force += f[c];
         torque += contacts_.torque_j[c];
     }
@@ -352,19 +307,19 @@ double MolecularDynamics<D>::elastic_energy(const State<D>& state) const {
     // Σ over touching contacts of K_N h²/2 or (2/5) k h^{5/2}, − (2/3) γ √d* h^{3/2}, and
     // ‖F_T‖²/2k_t, at the configuration of the last evaluation (the current one).
     const std::size_t n = grains_.body.size();
-    const std::span<const ContactKey> keys = network_.keys();
-    const std::span<const ContactStatus> status = network_.status();
-    const std::span<const Vec<D>> history = network_.tangential_history();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const std::span<const ContactStatus> status = list_.network().status();
+    const std::span<const Vec<D>> history = list_.network().tangential_history();
     double energy = 0.0;
     for (std::size_t c = 0; c < keys.size(); ++c) {
         if (status[c] == ContactStatus::open) {
             continue;
         }
-        const MdBody<D>& bi = grains_.body[keys[c].i];
+        const MdSphere<D>& bi = grains_.sphere[keys[c].i];
         double h;
         if (keys[c].j < n) {
-            const MdBody<D>& bj = grains_.body[keys[c].j];
-            h = bi.radius + bj.radius - (bj.x + contacts_.offset[contacts_.shift[c]] - bi.x).norm();
+            const MdSphere<D>& bj = grains_.sphere[keys[c].j];
+            h = bi.radius + bj.radius - (bj.x + list_.offset[list_.shift[c]] - bi.x).norm();
         } else {
             const std::size_t w = keys[c].j - n;
             h = bi.radius - (bi.x - state.wall_point[w]).dot(scene_.walls[w].normal);
@@ -391,7 +346,7 @@ template <int D>
 void MolecularDynamics<D>::series_values(std::span<double> out) const {
     double dissipated = 0.0, work = 0.0;
     std::size_t touching = 0, sliding = 0;
-    for (const ContactStatus s : network_.status()) {
+    for (const ContactStatus s : list_.network().status()) {
         touching += s != ContactStatus::open;
         sliding += s == ContactStatus::sliding;
     }
@@ -412,7 +367,7 @@ void MolecularDynamics<D>::series_values(std::span<double> out) const {
     out[3] = mechanical + elastic + dissipated - work;
     out[4] = static_cast<double>(touching);
     out[5] = static_cast<double>(sliding);
-    out[6] = static_cast<double>(rebuilds_);
+    out[6] = static_cast<double>(list_.rebuilds());
     out[7] = model_.timestep;
 }
 
@@ -420,9 +375,9 @@ template <int D>
 void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) const {
     out.clear();
     const std::size_t n = grains_.body.size();
-    const std::span<const ContactKey> keys = network_.keys();
-    const std::span<const ContactStatus> status = network_.status();
-    const std::span<const Vec<D>> force = network_.force();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const std::span<const ContactStatus> status = list_.network().status();
+    const std::span<const Vec<D>> force = list_.network().force();
     for (std::size_t c = 0; c < keys.size(); ++c) {
         if (status[c] == ContactStatus::open) {
             continue;
@@ -438,12 +393,11 @@ void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out
         out.shift.push_back(shift);
         out.normal.push_back(contacts_.normal[c]);
         out.force.push_back(force[c]);
-        const MdBody<D>& bi = grains_.body[key.i];
+        const MdSphere<D>& bi = grains_.sphere[key.i];
         double gap;
         if (key.j < n) {
-            const MdBody<D>& bj = grains_.body[key.j];
-            gap =
-                (bj.x + contacts_.offset[contacts_.shift[c]] - bi.x).norm() - bi.radius - bj.radius;
+            const MdSphere<D>& bj = grains_.sphere[key.j];
+            gap = (bj.x + list_.offset[list_.shift[c]] - bi.x).norm() - bi.radius - bj.radius;
         } else {
             const std::size_t w = key.j - n;
             gap = (bi.x - state.wall_point[w]).dot(scene_.walls[w].normal) - bi.radius;
