@@ -60,6 +60,10 @@ int main(int argc, char** argv) {
         ->check(CLI::PositiveNumber);
     solve_app->add_option("--over-relaxation", solve.over_relaxation, "nsgs: ω in (0, 2)")
         ->check(CLI::Range(0.0, 2.0));
+    solve_app
+        ->add_option("--residual-interval", solve.residual_interval,
+                     "iterations between two residual checks (and the last one)")
+        ->check(CLI::PositiveNumber);
     solve_app->add_option("--history", solve.history,
                           "write the residual after every iteration to this CSV file");
 

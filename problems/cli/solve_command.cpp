@@ -8,52 +8,50 @@
 
 #include <chrono>
 #include <fstream>
+#include <iomanip>
 #include <stdexcept>
 
 namespace grains {
 
 namespace {
 
+struct Solved {
+    cd::SolverStats stats;
+    double seconds = 0.0; // the solver alone: reading and assembling the problem left out
+};
+
+// With a history, the same single solve reports its residual at every iteration (the monitor):
+// the CSV row of iteration k holds the time since the solve began.
 template <int D>
-cd::SolverStats solve(const cd::FclibProblem& fc, const SolveCommand& command,
-                      std::ofstream* history) {
+Solved solve(const cd::FclibProblem& fc, const SolveCommand& command, std::ofstream* history) {
     cd::SparseProblem<D> problem(fc.contacts, fc.W, fc.q, fc.mu);
     std::vector<Vec<D>> r(fc.contacts, Vec<D>::Zero());
     cd::SolverSettings s;
     s.kind = command.solver == "apgd" ? cd::SolverKind::apgd : cd::SolverKind::nsgs;
     s.tolerance = command.tolerance;
+    s.max_iterations = command.max_iterations;
     s.over_relaxation = command.over_relaxation;
-    const auto t0 = std::chrono::steady_clock::now();
-    if (history == nullptr) {
-        s.max_iterations = command.max_iterations;
-        if (s.kind == cd::SolverKind::apgd) {
-            cd::ApgdWorkspace<D> w;
-            return cd::apgd<D>(problem, problem.contacts(), r, s, w);
-        }
-        return cd::nsgs<D>(problem, problem.contacts(), r, s);
-    }
-    // With a history, one iteration at a time from the previous iterate (warm start), so that
-    // the residual is recorded after each: for nsgs identical to a single run.
-    *history << "iteration,residual,seconds\n";
-    cd::SolverStats total;
+    s.residual_interval = command.residual_interval;
     cd::ApgdWorkspace<D> w;
-    s.max_iterations = 1;
-    for (int it = 1; it <= command.max_iterations; ++it) {
-        const cd::SolverStats one = s.kind == cd::SolverKind::apgd
-                                        ? cd::apgd<D>(problem, problem.contacts(), r, s, w)
-                                        : cd::nsgs<D>(problem, problem.contacts(), r, s);
-        total.iterations = it;
-        total.residual = one.residual;
-        total.contact_updates += one.contact_updates;
-        *history << it << ',' << one.residual << ','
-                 << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
-                 << '\n';
-        if (one.residual <= command.tolerance) {
-            total.converged = true;
-            break;
-        }
+    const auto t0 = std::chrono::steady_clock::now();
+    auto run = [&](auto&& monitor) {
+        return s.kind == cd::SolverKind::apgd
+                   ? cd::apgd<D>(problem, problem.contacts(), r, s, w, monitor)
+                   : cd::nsgs<D>(problem, problem.contacts(), r, s, monitor);
+    };
+    Solved out;
+    if (history == nullptr) {
+        out.stats = run(cd::NoMonitor{});
+    } else {
+        *history << "iteration,residual,seconds\n";
+        out.stats = run([&](int iteration, double residual) {
+            const double t =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            *history << iteration << ',' << residual << ',' << t << '\n';
+        });
     }
-    return total;
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
 }
 
 } // namespace
@@ -66,13 +64,13 @@ int solve_command(const SolveCommand& command, std::ostream& out) {
     std::ofstream history_file;
     if (!command.history.empty()) {
         history_file.open(command.history);
+        history_file << std::setprecision(17);
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    const cd::SolverStats stats =
+    const Solved solved =
         fc.dimension == 2 ? solve<2>(fc, command, history_file.is_open() ? &history_file : nullptr)
                           : solve<3>(fc, command, history_file.is_open() ? &history_file : nullptr);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const cd::SolverStats& stats = solved.stats;
+    const double seconds = solved.seconds;
     using report_text::number;
     using report_text::row;
     out << "problem " << command.problem.string() << (fc.title.empty() ? "" : " (" + fc.title + ")")
@@ -85,7 +83,7 @@ int solve_command(const SolveCommand& command, std::ostream& out) {
     row(out, "iterations", std::to_string(stats.iterations));
     row(out, "residual", number(stats.residual));
     row(out, "converged", stats.converged ? "yes" : "no");
-    row(out, "time", number(seconds) + " s");
+    row(out, "time", number(seconds) + " s (solver only)");
     row(out, "contact updates/s", number(static_cast<double>(stats.contact_updates) / seconds));
     return stats.converged ? 0 : 2;
 }

@@ -82,9 +82,9 @@ double objective(const Problem& p, std::span<const std::uint32_t> contacts,
 
 } // namespace detail
 
-template <int D, class Problem>
+template <int D, class Problem, class Monitor = NoMonitor>
 SolverStats apgd(Problem& p, std::span<const std::uint32_t> contacts, std::span<Vec<D>> r,
-                 const SolverSettings& settings, ApgdWorkspace<D>& w) {
+                 const SolverSettings& settings, ApgdWorkspace<D>& w, Monitor&& monitor = {}) {
     SolverStats stats;
     const std::size_t m = contacts.size();
     if (m == 0) {
@@ -174,6 +174,7 @@ SolverStats apgd(Problem& p, std::span<const std::uint32_t> contacts, std::span<
         stats.iterations = it;
         if (it % settings.residual_interval == 0 || it == settings.max_iterations) {
             const double e = detail::residual_of<D>(p, contacts, w.trial, w.v);
+            monitor(it, e);
             if (e < best) {
                 best = e;
                 w.best = w.trial;

@@ -174,7 +174,9 @@ FclibProblem read_fclib(const std::filesystem::path& path) {
     }
     // W = Hᵀ M⁻¹ H and q = Hᵀ M⁻¹ f + w.
     const Eigen::MatrixXd MinvH = ldlt.solve(Eigen::MatrixXd(H));
-    const Eigen::MatrixXd W = Eigen::MatrixXd(H.transpose()) * MinvH;
+    // Sparse times dense: each entry summed in one fixed order. A dense product would be
+    // blocked differently with 1 or 2 OpenMP threads, and W would change in its last bits.
+    const Eigen::MatrixXd W = H.transpose() * MinvH;
     const Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(g->f, dofs);
     const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(g->w, rows);
     const Eigen::VectorXd q = H.transpose() * ldlt.solve(f) + w;

@@ -21,6 +21,10 @@
 // across codes): the 2-norm over contacts of the natural-map residual
 // ε_c = r_c − P_K(r_c − (U_c + μ_c ‖U_T,c‖ e_N)), divided by max(‖q̃‖, ‖r‖, ‖U‖) (norms over
 // all contacts of the sub-problem), checked every `residual_interval` iterations and at the end.
+//
+// Both solvers take an optional monitor, called as monitor(iteration, residual) at every check:
+// the residual history of one uninterrupted solve (grains solve --history), at no cost when it
+// is the default no-op.
 #include "solvers/cd/coulomb_local.hpp"
 
 #include <cmath>
@@ -51,6 +55,11 @@ struct SolverStats {
     std::uint64_t contact_updates = 0; // local solves (nsgs) or contacts × products (apgd)
 };
 
+// The default monitor of nsgs and apgd: records nothing.
+struct NoMonitor {
+    void operator()(int, double) const {}
+};
+
 // Normalised natural-map residual of the contacts listed, at the current state.
 template <int D, class Problem>
 double residual(const Problem& p, std::span<const std::uint32_t> contacts,
@@ -72,9 +81,9 @@ double residual(const Problem& p, std::span<const std::uint32_t> contacts,
 // applied at once, so the next contact sees it. The contacts are swept in the order given — the
 // contact network's key order: grain after grain, a grain's grain partners before its walls —
 // which follows the grains' numbering and is the same whatever the threads.
-template <int D, class Problem>
+template <int D, class Problem, class Monitor = NoMonitor>
 SolverStats nsgs(Problem& p, std::span<const std::uint32_t> contacts, std::span<Vec<D>> r,
-                 const SolverSettings& settings) {
+                 const SolverSettings& settings, Monitor&& monitor = {}) {
     SolverStats stats;
     const double omega = settings.over_relaxation;
     // The state (body velocities) of the warm start r.
@@ -113,6 +122,7 @@ SolverStats nsgs(Problem& p, std::span<const std::uint32_t> contacts, std::span<
         stats.contact_updates += contacts.size();
         if (sweep % settings.residual_interval == 0 || sweep == settings.max_iterations) {
             stats.residual = residual<D>(p, contacts, r);
+            monitor(sweep, stats.residual);
             if (stats.residual <= settings.tolerance) {
                 stats.converged = true;
                 break;
