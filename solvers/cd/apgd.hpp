@@ -13,8 +13,8 @@
 // gradient and frozen for the iteration: the projected step then is the natural-map fixed point
 // of the Coulomb law itself (de Saxcé & Feng 1998; the successive convex approximations of
 // Acary, Cadoux, Lemaréchal & Malick 2011 with one inner iteration), accelerated. It has no
-// convergence proof, but on the FCLib problems it reaches 10⁻⁸ where the relaxation stalls at
-// 10⁻² (docs/performance.md); without it apgd is the plain CCP relaxation.
+// convergence proof: it solves some FCLib problems to 10⁻⁸ and stalls on others between 10⁻⁶
+// and 4·10⁻³ (docs/performance.md); without it apgd is the plain CCP relaxation.
 //
 // Iteration (matrix-free: a product W r is a pass over the contacts through the problem):
 //     g = W y + q̄;  r⁺ = P_K(y − g/L);  while f(r⁺) > f(y) + g·(r⁺ − y) + L/2‖r⁺ − y‖²: L ← 2L
