@@ -9,6 +9,13 @@
 
 #include <filesystem>
 
+// FCLib 3.1.0's fclib_read_global allocates 72 bytes that fclib_delete_global does not free (a
+// leak of the library, reported by LeakSanitizer in the asan preset): suppressed by name, for
+// that function only. LeakSanitizer reads this hook from the executable; other builds ignore it.
+extern "C" const char* __lsan_default_suppressions() {
+    return "leak:fclib_read_global\n";
+}
+
 namespace {
 
 const std::filesystem::path spheres =
