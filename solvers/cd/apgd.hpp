@@ -13,8 +13,8 @@
 // gradient and frozen for the iteration: the projected step then is the natural-map fixed point
 // of the Coulomb law itself (de Saxcé & Feng 1998; the successive convex approximations of
 // Acary, Cadoux, Lemaréchal & Malick 2011 with one inner iteration), accelerated. It has no
-// convergence proof, but on the FCLib problems it reaches 10⁻⁸ where the relaxation stalls at
-// 10⁻² (docs/performance.md); without it apgd is the plain CCP relaxation.
+// convergence proof: it solves some FCLib problems to 10⁻⁸ and stalls on others between 10⁻⁶
+// and 4·10⁻³ (docs/performance.md); without it apgd is the plain CCP relaxation.
 //
 // Iteration (matrix-free: a product W r is a pass over the contacts through the problem):
 //     g = W y + q̄;  r⁺ = P_K(y − g/L);  while f(r⁺) > f(y) + g·(r⁺ − y) + L/2‖r⁺ − y‖²: L ← 2L
@@ -82,9 +82,9 @@ double objective(const Problem& p, std::span<const std::uint32_t> contacts,
 
 } // namespace detail
 
-template <int D, class Problem>
+template <int D, class Problem, class Monitor = NoMonitor>
 SolverStats apgd(Problem& p, std::span<const std::uint32_t> contacts, std::span<Vec<D>> r,
-                 const SolverSettings& settings, ApgdWorkspace<D>& w) {
+                 const SolverSettings& settings, ApgdWorkspace<D>& w, Monitor&& monitor = {}) {
     SolverStats stats;
     const std::size_t m = contacts.size();
     if (m == 0) {
@@ -174,6 +174,7 @@ SolverStats apgd(Problem& p, std::span<const std::uint32_t> contacts, std::span<
         stats.iterations = it;
         if (it % settings.residual_interval == 0 || it == settings.max_iterations) {
             const double e = detail::residual_of<D>(p, contacts, w.trial, w.v);
+            monitor(it, e);
             if (e < best) {
                 best = e;
                 w.best = w.trial;
