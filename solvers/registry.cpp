@@ -2,6 +2,8 @@
 
 #include "core/errors.hpp"
 #include "solvers/cd/contact_dynamics.hpp"
+#include "solvers/ed/ed_model.hpp"
+#include "solvers/ed/event_driven.hpp"
 #include "solvers/free/free_flight.hpp"
 #include "solvers/md/md_model.hpp"
 #include "solvers/md/molecular_dynamics.hpp"
@@ -9,7 +11,7 @@
 namespace grains {
 
 std::vector<std::string> method_names() {
-    return {"free", "md", "cd"};
+    return {"free", "md", "cd", "ed"};
 }
 
 std::string method_summary(const std::string& name) {
@@ -21,6 +23,9 @@ std::string method_summary(const std::string& name) {
     }
     if (name == "cd") {
         return "Moreau–Jean contact dynamics of rigid grains (nsgs or apgd)";
+    }
+    if (name == "ed") {
+        return "event-driven hard grains (exact flights, Walton's rough collisions, TC model)";
     }
     return "";
 }
@@ -35,6 +40,9 @@ std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& 
     }
     if (name == "cd") {
         return std::make_unique<ContactDynamics<D>>(scene);
+    }
+    if (name == "ed") {
+        return std::make_unique<EventDriven<D>>(scene);
     }
     std::string known;
     for (const std::string& m : method_names()) {
@@ -56,6 +64,9 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
         return scene.cd.timestep > 0.0
                    ? std::to_string(scene.cd.timestep) + " ([cd] timestep, fixed)"
                    : std::string("cannot run: [cd] timestep is required");
+    }
+    if (name == "ed") {
+        return describe_ed_timestep<D>(scene);
     }
     return "unknown method";
 }
