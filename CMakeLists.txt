@@ -97,7 +97,17 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/two_grains.toml")
 configure_file(problems/scenes/builtin_scenes.hpp.in
                "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/scenes/builtin_scenes.hpp" @ONLY)
+# The plotting script of `grains compare`, carried by the program and written beside each report.
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/problems/compare/plot_runs.py" GRAINS_PLOT_RUNS)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             "${CMAKE_CURRENT_SOURCE_DIR}/problems/compare/plot_runs.py")
+configure_file(problems/compare/plot_script.hpp.in
+               "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/compare/plot_script.hpp" @ONLY)
 target_include_directories(grains_problems PUBLIC "${CMAKE_CURRENT_BINARY_DIR}/generated")
+# `grains validate` reads the validation cases' scene files from the source tree (or --source).
+# It runs md's and ed's Catch2 suites through the test program of this build tree (or --tests).
+target_compile_definitions(grains_problems PRIVATE GRAINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                   GRAINS_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 add_executable(grains problems/cli/main.cpp)
 target_link_libraries(grains PRIVATE grains_problems)

@@ -26,9 +26,13 @@ InitialOverlaps find_initial_overlaps(const Scene<D>& scene, std::size_t report,
             result.first.push_back({i, j, h});
         }
     };
+    // A negative tolerance asks for touching pairs too (gaps below −tolerance d*): the search
+    // is widened by that much of the largest diameter, so that no such pair is missed.
+    const double margin =
+        tolerance < 0.0 ? -tolerance * *std::max_element(d.begin(), d.end()) : 0.0;
     NeighbourSearch<D> search;
-    search.rebuild(scene.box, s.position, d, /*margin=*/0.0);
-    search.find_wall_candidates(scene.walls, s.wall_point, s.position, d, /*margin=*/0.0);
+    search.rebuild(scene.box, s.position, d, margin);
+    search.find_wall_candidates(scene.walls, s.wall_point, s.position, d, margin);
     // Pairs come sorted by i, walls by grain: merging the two lists keeps the report in
     // (i, j) order, walls (bodies n + w) after grains.
     const auto pairs = search.pairs();

@@ -27,7 +27,8 @@ struct InitialOverlaps {
 // Relative tolerance on h / d* below which touching grains are not overlapping.
 inline constexpr double overlap_tolerance = 1e-9;
 
-// Overlaps larger than `tolerance` × the smaller diameter of the pair.
+// Overlaps larger than `tolerance` × the smaller diameter of the pair. A negative tolerance
+// counts touching pairs as well: every pair whose gap is below −tolerance × d*.
 template <int D>
 InitialOverlaps find_initial_overlaps(const Scene<D>& scene, std::size_t report = 5,
                                       double tolerance = overlap_tolerance);

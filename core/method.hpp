@@ -32,6 +32,11 @@ class Method {
     virtual std::string name() const = 0;
     // Inputs of the scene the method's model does not use, one line each, for the user.
     virtual std::vector<std::string> ignored_inputs() const { return {}; }
+    // Why the method cannot run its scene although the scene is well formed — a limit of the
+    // method's physics known before running (an event-driven method and grains resting in lasting
+    // contact, say); empty when none is known. Scenes a method refuses outright throw SceneError
+    // from its constructor instead. `grains compare` lists the reason in place of a run.
+    virtual std::string cannot_run_reason() const { return {}; }
     // Names of the method's own series (contacts, solver_iterations…), fixed for the run.
     virtual std::vector<std::string> series_names() const { return {}; }
 

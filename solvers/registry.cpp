@@ -52,6 +52,15 @@ std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& 
 }
 
 template <int D>
+std::string cannot_run(const std::string& name, const Scene<D>& scene) {
+    try {
+        return make_method<D>(name, scene)->cannot_run_reason();
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+}
+
+template <int D>
 std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
     (void)scene;
     if (name == "free") {
@@ -73,6 +82,8 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
 
 template std::unique_ptr<Method<2>> make_method<2>(const std::string&, const Scene<2>&);
 template std::unique_ptr<Method<3>> make_method<3>(const std::string&, const Scene<3>&);
+template std::string cannot_run<2>(const std::string&, const Scene<2>&);
+template std::string cannot_run<3>(const std::string&, const Scene<3>&);
 template std::string describe_timestep<2>(const std::string&, const Scene<2>&);
 template std::string describe_timestep<3>(const std::string&, const Scene<3>&);
 

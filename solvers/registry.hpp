@@ -19,12 +19,21 @@ std::string method_summary(const std::string& name);
 template <int D>
 std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& scene);
 
+// Why the method cannot run this scene, or an empty string if it can as far as is known before
+// running: the SceneError message of a scene the method refuses (make_method), or the method's
+// own Method::cannot_run_reason (a limit of its physics). `grains compare` lists the reason in
+// place of the run, so that no caller needs to know which method has which limit.
+template <int D>
+std::string cannot_run(const std::string& name, const Scene<D>& scene);
+
 // The time step the method would use on this scene, as a line for `grains check`.
 template <int D>
 std::string describe_timestep(const std::string& name, const Scene<D>& scene);
 
 extern template std::unique_ptr<Method<2>> make_method<2>(const std::string&, const Scene<2>&);
 extern template std::unique_ptr<Method<3>> make_method<3>(const std::string&, const Scene<3>&);
+extern template std::string cannot_run<2>(const std::string&, const Scene<2>&);
+extern template std::string cannot_run<3>(const std::string&, const Scene<3>&);
 extern template std::string describe_timestep<2>(const std::string&, const Scene<2>&);
 extern template std::string describe_timestep<3>(const std::string&, const Scene<3>&);
 

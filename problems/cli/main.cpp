@@ -1,10 +1,13 @@
-// The grains command line: run, check, demo (docs/user-guide.md).
+// The grains command line: run, check, demo, solve, compare, validate (docs/user-guide.md).
 //
 // Exit codes: 0 success, 1 bad input (scene file, --set, command line; one line on stderr),
-// 2 the run failed (divergence, output error; the output file keeps what was written).
+// 2 the run failed (divergence, output error; the output file keeps what was written; for
+// compare: no method ran to the end), 3 validate: a validation check failed.
 #include "core/errors.hpp"
 #include "problems/cli/commands.hpp"
 #include "problems/cli/solve_command.hpp"
+#include "problems/cli/validate_command.hpp"
+#include "problems/compare/compare.hpp"
 #include "solvers/registry.hpp"
 
 #include <CLI/CLI.hpp>
@@ -63,6 +66,38 @@ int main(int argc, char** argv) {
     solve_app->add_option("--history", solve.history,
                           "write the residual after every iteration to this CSV file");
 
+    CompareCommand compare;
+    CLI::App* compare_app = app.add_subcommand(
+        "compare", "run one scene with several methods and write a side-by-side report");
+    compare_app->add_option("scene", compare.scene, "scene file (TOML)")->required();
+    compare_app
+        ->add_option("--methods", compare.methods, "comma-separated methods (default md,cd,ed)")
+        ->delimiter(',');
+    compare_app->add_option("--out,-o", compare.directory,
+                            "directory for the runs and report.md/.html (default <scene>-compare)");
+    compare_app->add_option("--reference", compare.reference,
+                            "method the differences are relative to (default: the first that ran)");
+    compare_app->add_option("--grain", compare.grain,
+                            "grain whose velocity is plotted (default: the fastest at t = 0)");
+    compare_app->add_option("--set", compare.overrides, "override a scene key")->take_all();
+    compare_app->add_option("--python", compare.python, "Python with h5py and matplotlib");
+    compare_app->add_flag("--no-plots{false}", compare.plots, "tables only, no Python");
+    compare_app->add_flag("--quiet,-q", compare.quiet, "no progress line");
+
+    ValidateCommand validate;
+    CLI::App* validate_app =
+        app.add_subcommand("validate", "run every validation case and write a report");
+    validate_app->add_flag("--quick", validate.quick,
+                           "the small variants, without the [long] tests (what CI runs)");
+    validate_app->add_option("--out,-o", validate.directory,
+                             "directory for validation.md/.html and the runs");
+    validate_app->add_option("--source", validate.source_dir,
+                             "repository holding validation/ (default: the one built from)");
+    validate_app->add_option("--tests", validate.tests_program,
+                             "the Catch2 test program (default: the build tree's)");
+    validate_app->add_option("--only", validate.only, "case or suite ids (cross/incline, md, …)")
+        ->delimiter(',');
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -81,6 +116,12 @@ int main(int argc, char** argv) {
         }
         if (*solve_app) {
             return solve_command(solve, std::cout);
+        }
+        if (*compare_app) {
+            return compare_command(compare, std::cout);
+        }
+        if (*validate_app) {
+            return validate_command(validate, std::cout);
         }
         return demo_command(demo, std::cout);
     } catch (const SceneError& e) {

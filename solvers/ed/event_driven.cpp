@@ -1,6 +1,7 @@
 #include "solvers/ed/event_driven.hpp"
 
 #include "core/errors.hpp"
+#include "core/initial_overlaps.hpp"
 #include "core/observables.hpp"
 
 namespace grains {
@@ -14,6 +15,23 @@ EventDriven<D>::EventDriven(const Scene<D>& scene)
             volume_ *= scene.box.upper[a] - scene.box.lower[a];
         }
     }
+}
+
+template <int D>
+std::string EventDriven<D>::cannot_run_reason() const {
+    const bool inelastic = scene_.law.restitution < 1.0 && model_.tc <= 0.0;
+    if (!inelastic || !(scene_.gravity.squaredNorm() > 0.0) || scene_.grain_count() == 0) {
+        return {};
+    }
+    // Touching: surfaces closer than the round-off tolerance of an overlap, on either side.
+    const InitialOverlaps touching = find_initial_overlaps(scene_, 0, -overlap_tolerance);
+    if (touching.count == 0) {
+        return {};
+    }
+    return "ed: " + std::to_string(touching.count) +
+           " contacts at t = 0 under gravity with e_N < 1: rigid grains resting in lasting "
+           "contact collide infinitely often in finite time (inelastic collapse); use md or cd, "
+           "or the TC model ([ed] tc > 0)";
 }
 
 template <int D>

@@ -34,6 +34,10 @@ class EventDriven final : public Method<D> {
 
     std::string name() const override { return "ed"; }
     std::vector<std::string> ignored_inputs() const override { return model_.ignored; }
+    // Grains touching each other or a wall at t = 0 under gravity, with e_N < 1 and the TC model
+    // off: rigid grains at rest in contact collide infinitely often in no time (inelastic
+    // collapse), which ed detects and stops on; the scene is one for md or cd.
+    std::string cannot_run_reason() const override;
     std::vector<std::string> series_names() const override;
 
     void start(State<D>& state) override;

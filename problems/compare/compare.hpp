@@ -1,0 +1,52 @@
+#pragma once
+// `grains compare SCENE [--methods md,cd,ed] [--out DIR] [--reference M] [--grain K]`: one scene
+// run with several methods on the same output instants (the scene's), and one report.
+//
+// For each requested method, in order: the registry says whether it can run the scene
+// (solvers/registry.hpp, cannot_run: a scene it refuses, or a limit of its physics); if not, the
+// report lists the method and the reason; otherwise the method runs to DIR/<stem>-<method>.h5
+// and its run is measured from that file (problems/compare/run_measures.hpp). A run that fails
+// (divergence, inelastic collapse) is listed with its failure and measured up to its last frame.
+//
+// DIR/report.md and DIR/report.html (self-contained) hold: the scene's derived numbers (the
+// `grains check` report, and the dimensionless numbers of PHYSICS.md §3 where the scene defines
+// them), the methods that ran and those that could not, a table of observables side by side,
+// the relative differences to the reference method (default: the first that ran) and the
+// overlay plots that problems/compare/plot_runs.py draws from the run files (written to
+// DIR/plot_runs.py and run with /usr/bin/python3; without Python, h5py or matplotlib the report
+// says so and keeps its tables).
+#include "core/scene_reader.hpp"
+
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace grains {
+
+struct CompareCommand {
+    std::filesystem::path scene;
+    std::vector<std::string> methods{"md", "cd", "ed"};
+    std::filesystem::path directory;    // default: <scene stem>-compare
+    std::string reference;              // default: the first method that ran
+    std::vector<std::string> overrides; // --set key=value, applied for every method
+    long grain = -1;                    // grain of the velocity plot; default: the fastest at t = 0
+    std::string python = "/usr/bin/python3";
+    bool plots = true;
+    bool quiet = false;
+};
+
+// Dimensionless numbers of a scene (PHYSICS.md §3), each with its definition, or with the reason
+// it is not defined for this scene. Used by the reports of compare and validate.
+struct DerivedNumber {
+    std::string name;
+    std::string value; // formatted, or "—"
+    std::string definition;
+};
+
+std::vector<DerivedNumber> derived_numbers(const AnyScene& scene);
+
+// Returns 0 when the report is written and at least one method ran to the end, 2 otherwise.
+int compare_command(const CompareCommand& command, std::ostream& out);
+
+} // namespace grains
