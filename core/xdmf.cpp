@@ -3,6 +3,7 @@
 #include "core/hdf5_file.hpp"
 #include "core/run_layout.hpp"
 #include "core/run_reader.hpp"
+#include "core/xml_text.hpp"
 
 #include <array>
 #include <cerrno>
@@ -16,33 +17,6 @@
 namespace grains {
 
 namespace {
-
-std::string xml_escaped(std::string_view text) {
-    std::string out;
-    out.reserve(text.size());
-    for (const char c : text) {
-        switch (c) {
-        case '&':
-            out += "&amp;";
-            break;
-        case '<':
-            out += "&lt;";
-            break;
-        case '>':
-            out += "&gt;";
-            break;
-        case '"':
-            out += "&quot;";
-            break;
-        case '\'':
-            out += "&apos;";
-            break;
-        default:
-            out += c;
-        }
-    }
-    return out;
-}
 
 // <DataItem> referencing an HDF5 dataset of doubles with the given dimensions.
 void data_item(std::string& out, const std::string& dims, const std::string& file,

@@ -1,5 +1,7 @@
 #include "problems/report/report_document.hpp"
 
+#include "core/xml_text.hpp"
+
 #include <fstream>
 #include <sstream>
 
@@ -64,29 +66,6 @@ std::string cell(const std::string& s) {
     return out;
 }
 
-std::string escape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        switch (c) {
-        case '&':
-            out += "&amp;";
-            break;
-        case '<':
-            out += "&lt;";
-            break;
-        case '>':
-            out += "&gt;";
-            break;
-        case '"':
-            out += "&quot;";
-            break;
-        default:
-            out += c;
-        }
-    }
-    return out;
-}
-
 bool read_bytes(const std::filesystem::path& p, std::string& bytes) {
     std::ifstream in(p, std::ios::binary);
     if (!in) {
@@ -143,7 +122,7 @@ std::string ReportDocument::markdown() const {
 std::string ReportDocument::html(const std::string& title) const {
     std::ostringstream out;
     out << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
-        << escape(title) << "</title>\n<style>\n"
+        << xml_escaped(title) << "</title>\n<style>\n"
         << "body{font-family:sans-serif;max-width:70em;margin:1em auto;padding:0 1em}\n"
         << "table{border-collapse:collapse;margin:0.5em 0}\n"
         << "td,th{border:1px solid #bbb;padding:0.2em 0.6em;text-align:right}\n"
@@ -153,24 +132,24 @@ std::string ReportDocument::html(const std::string& title) const {
     for (const ReportBlock& b : blocks_) {
         switch (b.kind) {
         case ReportBlock::Kind::heading:
-            out << "<h" << b.level << '>' << escape(b.text) << "</h" << b.level << ">\n";
+            out << "<h" << b.level << '>' << xml_escaped(b.text) << "</h" << b.level << ">\n";
             break;
         case ReportBlock::Kind::paragraph:
-            out << "<p>" << escape(b.text) << "</p>\n";
+            out << "<p>" << xml_escaped(b.text) << "</p>\n";
             break;
         case ReportBlock::Kind::preformatted:
-            out << "<pre>" << escape(b.text) << "</pre>\n";
+            out << "<pre>" << xml_escaped(b.text) << "</pre>\n";
             break;
         case ReportBlock::Kind::table:
             out << "<table>\n<tr>";
             for (const std::string& h : b.header) {
-                out << "<th>" << escape(h) << "</th>";
+                out << "<th>" << xml_escaped(h) << "</th>";
             }
             out << "</tr>\n";
             for (const auto& row : b.rows) {
                 out << "<tr>";
                 for (const std::string& c : row) {
-                    out << "<td>" << escape(c) << "</td>";
+                    out << "<td>" << xml_escaped(c) << "</td>";
                 }
                 out << "</tr>\n";
             }
@@ -179,11 +158,11 @@ std::string ReportDocument::html(const std::string& title) const {
         case ReportBlock::Kind::image: {
             std::string bytes;
             if (read_bytes(b.image, bytes)) {
-                out << "<figure><img alt=\"" << escape(b.text) << "\" src=\"data:image/png;base64,"
-                    << base64(bytes) << "\"><figcaption>" << escape(b.text)
-                    << "</figcaption></figure>\n";
+                out << "<figure><img alt=\"" << xml_escaped(b.text)
+                    << "\" src=\"data:image/png;base64," << base64(bytes) << "\"><figcaption>"
+                    << xml_escaped(b.text) << "</figcaption></figure>\n";
             } else {
-                out << "<p>(plot " << escape(b.image.filename().string())
+                out << "<p>(plot " << xml_escaped(b.image.filename().string())
                     << " not available)</p>\n";
             }
             break;
