@@ -4,9 +4,9 @@
 // once to Markdown and once to a self-contained HTML page (images embedded as base64 data URIs,
 // a short inline style sheet, nothing fetched), so that the two files say the same thing.
 //
-// Text is plain: the HTML renderer escapes &, <, >, " and ' (core/xml_text.hpp); the Markdown renderer escapes the
-// table separator | in cells. Images are PNG files read when rendering: Markdown links to them
-// by their file name (the report sits beside them), HTML embeds their bytes.
+// Text is plain: the HTML renderer escapes &, <, >, " and ' (core/xml_text.hpp); the Markdown
+// renderer escapes the table separator | in cells. Images are PNG files read when rendering:
+// Markdown links to them by their file name (the report sits beside them), HTML embeds their bytes.
 #include <filesystem>
 #include <string>
 #include <vector>
