@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <stdexcept>
 
 namespace grains {
 
@@ -37,6 +38,22 @@ std::filesystem::path default_tests_program() {
 }
 
 int validate_command(const ValidateCommand& command, std::ostream& out) {
+    for (const std::string& id : command.only) {
+        bool known = false;
+        std::string ids;
+        for (const ValidationCase& c : validation_cases()) {
+            known = known || c.id == id;
+            ids += (ids.empty() ? "" : ", ") + c.id;
+        }
+        for (const TestSuite& s : test_suites()) {
+            known = known || s.id == id;
+            ids += ", " + s.id;
+        }
+        if (!known) {
+            throw std::invalid_argument("validate --only: no case or suite '" + id +
+                                        "' (available: " + ids + ")");
+        }
+    }
     const auto start = std::chrono::steady_clock::now();
     ValidationContext context;
     context.size = command.quick ? ValidationSize::quick : ValidationSize::full;

@@ -92,6 +92,14 @@ TEST_CASE("Catch2's XML report is read case by case, with the first failed expre
     CHECK(r[0].seconds == 0.25);
     CHECK_FALSE(r[1].passed);
     CHECK(r[1].failure == "2.0 < 1 (g.cpp:12)");
+    // Every file a suite names exists, so that no case drops out of `grains validate` unseen.
+    for (const TestSuite& suite : test_suites()) {
+        for (const std::string& file : suite.files) {
+            INFO(suite.id << ": " << file);
+            CHECK(std::filesystem::exists(std::filesystem::path(GRAINS_SOURCE_DIR) /
+                                          "tests/solvers" / suite.id / (file + ".cpp")));
+        }
+    }
     const TestSuite& md = test_suites().front();
     CHECK(test_spec(md, true).find("[#collision_test]~[.]") != std::string::npos);
     CHECK(test_spec(md, false).find("~[.]") == std::string::npos);
