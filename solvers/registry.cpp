@@ -2,6 +2,8 @@
 
 #include "core/errors.hpp"
 #include "solvers/cd/contact_dynamics.hpp"
+#include "solvers/ed/ed_model.hpp"
+#include "solvers/ed/event_driven.hpp"
 #include "solvers/free/free_flight.hpp"
 #include "solvers/md/md_model.hpp"
 #include "solvers/md/molecular_dynamics.hpp"
@@ -9,7 +11,7 @@
 namespace grains {
 
 std::vector<std::string> method_names() {
-    return {"free", "md", "cd"};
+    return {"free", "md", "cd", "ed"};
 }
 
 std::string method_summary(const std::string& name) {
@@ -21,6 +23,9 @@ std::string method_summary(const std::string& name) {
     }
     if (name == "cd") {
         return "Moreau–Jean contact dynamics of rigid grains (nsgs or apgd)";
+    }
+    if (name == "ed") {
+        return "event-driven hard grains (exact flights, Walton's rough collisions, TC model)";
     }
     return "";
 }
@@ -36,11 +41,23 @@ std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& 
     if (name == "cd") {
         return std::make_unique<ContactDynamics<D>>(scene);
     }
+    if (name == "ed") {
+        return std::make_unique<EventDriven<D>>(scene);
+    }
     std::string known;
     for (const std::string& m : method_names()) {
         known += (known.empty() ? "" : ", ") + m;
     }
     throw SceneError("unknown method '" + name + "' (available: " + known + ")");
+}
+
+template <int D>
+std::string cannot_run(const std::string& name, const Scene<D>& scene) {
+    try {
+        return make_method<D>(name, scene)->cannot_run_reason();
+    } catch (const SceneError& e) {
+        return e.what();
+    }
 }
 
 template <int D>
@@ -57,11 +74,16 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
                    ? std::to_string(scene.cd.timestep) + " ([cd] timestep, fixed)"
                    : std::string("cannot run: [cd] timestep is required");
     }
+    if (name == "ed") {
+        return describe_ed_timestep<D>(scene);
+    }
     return "unknown method";
 }
 
 template std::unique_ptr<Method<2>> make_method<2>(const std::string&, const Scene<2>&);
 template std::unique_ptr<Method<3>> make_method<3>(const std::string&, const Scene<3>&);
+template std::string cannot_run<2>(const std::string&, const Scene<2>&);
+template std::string cannot_run<3>(const std::string&, const Scene<3>&);
 template std::string describe_timestep<2>(const std::string&, const Scene<2>&);
 template std::string describe_timestep<3>(const std::string&, const Scene<3>&);
 

@@ -174,7 +174,8 @@ FclibProblem read_fclib(const std::filesystem::path& path) {
     }
     // W = Hᵀ M⁻¹ H and q = Hᵀ M⁻¹ f + w, sparse throughout: M⁻¹ H and W keep the sparsity of
     // H (a contact touches two bodies), where dense products would cost dofs · rows² (14 GFlop
-    // and 100 MB for the 356 contacts and 2000 bodies of Spheres-i099).
+    // and 100 MB for the 356 contacts and 2000 bodies of Spheres-i099). Eigen's sparse products
+    // are serial, each entry summed in one fixed order: W is the same with 1 or 2 threads.
     const Eigen::SparseMatrix<double> MinvH = ldlt.solve(H);
     const Eigen::SparseMatrix<double> W = H.transpose() * MinvH;
     const Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(g->f, dofs);
