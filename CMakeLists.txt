@@ -112,6 +112,17 @@ target_compile_definitions(grains_problems PRIVATE GRAINS_SOURCE_DIR="${PROJECT_
 add_executable(grains problems/cli/main.cpp)
 target_link_libraries(grains PRIVATE grains_problems)
 
+# Precompiled headers: Eigen and the standard headers that nearly every translation unit
+# parses, compiled once per target instead of once per file (a clean build, as CI does it,
+# spends much of its time there).
+foreach(_target grains_core grains_laws grains_solvers grains_problems)
+  get_target_property(_type ${_target} TYPE)
+  if(NOT _type STREQUAL "INTERFACE_LIBRARY")
+    target_precompile_headers(${_target} PRIVATE <Eigen/Core> <Eigen/Geometry> <algorithm>
+                              <cmath> <cstdint> <span> <string> <vector>)
+  endif()
+endforeach()
+
 if(GRAINS_TESTS)
   enable_testing()
   add_subdirectory(tests)

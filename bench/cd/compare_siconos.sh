@@ -1,6 +1,6 @@
 #!/bin/bash
 # The side-by-side table of grains' cd solvers and Siconos' NSGS (docs/performance.md, "cd:
-# nonsmooth solvers and Siconos"): the six FCLib problems of ../shared/fclib at 10⁻⁴, 10⁻⁶ and
+# nonsmooth solvers and Siconos"): the six FCLib problems of validation/fclib at 10⁻⁴, 10⁻⁶ and
 # 10⁻⁸ (at most 10⁴ sweeps), and the two dumped piles for a fixed budget of sweeps (2D: 1000,
 # 3D: 200), if bench/cd/settle_piles.sh has written them. Then the residual histories and the
 # plots (plot_histories.py). Needs a release build and Debian's python3-siconos; one thread.
@@ -10,7 +10,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 grains=${GRAINS:-$root/build/release/grains}
-fclib=${FCLIB:-$root/../shared/fclib}
+fclib=${FCLIB:-$root/validation/fclib}
 out=${OUT:-$root/build/bench-cd}
 repeat=${1:-3}
 mkdir -p "$out"

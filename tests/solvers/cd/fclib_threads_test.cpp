@@ -19,7 +19,7 @@ extern "C" const char* __lsan_default_suppressions() {
 namespace {
 
 const std::filesystem::path spheres =
-    std::filesystem::path(GRAINS_SHARED_DIR) / "fclib" / "Spheres-i099-356-679.hdf5";
+    std::filesystem::path(GRAINS_SOURCE_DIR) / "validation" / "fclib" / "Spheres-i099-356-679.hdf5";
 
 grains::cd::FclibProblem read_with(int threads) {
     const int before = omp_get_max_threads();
