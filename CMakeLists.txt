@@ -42,8 +42,10 @@ target_compile_options(grains_flags INTERFACE
   # rounding whatever the optimiser decides (see docs/architecture.md, "Determinism").
   -ffp-contract=off)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  # GCC 12 reports a false -Wrestrict on `"literal" + std::string&&` at -O3 (GCC bug 105329).
-  target_compile_options(grains_flags INTERFACE -Wno-restrict)
+  # GCC 12 reports a false -Wrestrict on `"literal" + std::string&&` at -O3 (GCC bug 105329),
+  # and a false -Wstringop-overflow in std::string's char_traits copy once the precompiled
+  # headers change what is inlined (GCC bug 105651).
+  target_compile_options(grains_flags INTERFACE -Wno-restrict -Wno-stringop-overflow)
 endif()
 if(GRAINS_WERROR)
   target_compile_options(grains_flags INTERFACE -Werror)
