@@ -42,10 +42,8 @@ target_compile_options(grains_flags INTERFACE
   # rounding whatever the optimiser decides (see docs/architecture.md, "Determinism").
   -ffp-contract=off)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  # GCC 12 reports a false -Wrestrict on `"literal" + std::string&&` at -O3 (GCC bug 105329),
-  # and a false -Wstringop-overflow in std::string's char_traits copy once the precompiled
-  # headers change what is inlined (GCC bug 105651).
-  target_compile_options(grains_flags INTERFACE -Wno-restrict -Wno-stringop-overflow)
+  # GCC 12 reports a false -Wrestrict on `"literal" + std::string&&` at -O3 (GCC bug 105329).
+  target_compile_options(grains_flags INTERFACE -Wno-restrict)
 endif()
 if(GRAINS_WERROR)
   target_compile_options(grains_flags INTERFACE -Werror)
@@ -113,17 +111,6 @@ target_compile_definitions(grains_problems PRIVATE GRAINS_SOURCE_DIR="${PROJECT_
 
 add_executable(grains problems/cli/main.cpp)
 target_link_libraries(grains PRIVATE grains_problems)
-
-# Precompiled headers: Eigen and the standard headers that nearly every translation unit
-# parses, compiled once per target instead of once per file (a clean build, as CI does it,
-# spends much of its time there).
-foreach(_target grains_core grains_laws grains_solvers grains_problems)
-  get_target_property(_type ${_target} TYPE)
-  if(NOT _type STREQUAL "INTERFACE_LIBRARY")
-    target_precompile_headers(${_target} PRIVATE <Eigen/Core> <Eigen/Geometry> <algorithm>
-                              <cmath> <cstdint> <span> <string> <vector>)
-  endif()
-endforeach()
 
 if(GRAINS_TESTS)
   enable_testing()
