@@ -9,12 +9,10 @@ target_compile_definitions(grains_tests PRIVATE
   GRAINS_CLI="$<TARGET_FILE:grains>")
 add_dependencies(grains_tests grains)
 # Catch2's own main trips GCC 12's -Wmaybe-uninitialized inside std::function at -O1 (the asan
-# preset); the warning is in the framework, not in the project's code.
-set_source_files_properties(main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized"
-                                              SKIP_PRECOMPILE_HEADERS ON)
-# Catch2's single header (17 000 lines) and Eigen, parsed once for the whole suite.
-target_precompile_headers(grains_tests PRIVATE <catch2/catch.hpp> <Eigen/Core> <Eigen/Geometry>
-                          <algorithm> <cmath> <string> <vector>)
+# preset); the warning is in the framework, not in the project's code. It is compiled without
+# optimisation: it only parses the command line and runs the cases, and at -O3 it was the
+# longest file of a clean build.
+set_source_files_properties(main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-O0")
 
 include(Catch)
 catch_discover_tests(grains_tests
