@@ -1,16 +1,15 @@
 #pragma once
 // Small text helpers shared by the command line's reports: numbers to 6 significant digits, and
 // aligned "name   value" rows whose width counts characters, not UTF-8 bytes (ζ, τ_c, μ…).
-#include <cstdio>
+#include "core/number_text.hpp"
+
 #include <ostream>
 #include <string>
 
 namespace grains::report_text {
 
 inline std::string number(double x) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.6g", x);
-    return buffer;
+    return six_digits(x);
 }
 
 // Code points in a UTF-8 string: every byte but the continuation bytes 10xxxxxx.

@@ -3,13 +3,13 @@
 #include "core/contact_components.hpp"
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
+#include "core/number_text.hpp"
 #include "solvers/cd/problem_export.hpp"
 
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace grains {
 
@@ -19,12 +19,6 @@ constexpr std::uint64_t progress_interval = 256;
 
 // Predicted gaps below this fraction of a diameter close within the step (round-off guard).
 constexpr double activation_tolerance = 1e-10;
-
-std::string g(double x) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.6g", x);
-    return buffer;
-}
 
 } // namespace
 
@@ -51,7 +45,7 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
         if (overlaps.count > 0) {
             throw SceneError("cd: " + describe_overlaps(scene, overlaps) +
                              "; rigid grains cannot start interpenetrating (above " +
-                             g(scene.cd.initial_overlap) +
+                             six_digits(scene.cd.initial_overlap) +
                              " of the smaller diameter: [cd] initial_overlap)");
         }
     }
@@ -332,10 +326,11 @@ void ContactDynamics<D>::solve() {
         ++interval_unconverged_;
         ++unconverged_steps_;
         if (scene_.cd.fail_on_max_iterations) {
-            throw RunFailure(
-                "cd: the " + scene_.cd.solver + " solver did not reach the tolerance " +
-                g(settings_.tolerance) + " at step " + std::to_string(step_) + " (residual " +
-                g(last_.residual) + " after " + std::to_string(last_.iterations) + " iterations)");
+            throw RunFailure("cd: the " + scene_.cd.solver +
+                             " solver did not reach the tolerance " +
+                             six_digits(settings_.tolerance) + " at step " + std::to_string(step_) +
+                             " (residual " + six_digits(last_.residual) + " after " +
+                             std::to_string(last_.iterations) + " iterations)");
         }
     }
 }
@@ -406,8 +401,9 @@ std::vector<std::string> ContactDynamics<D>::warnings() const {
     }
     return {"cd: " + std::to_string(unconverged_steps_) + " of " + std::to_string(step_) +
             " steps stopped at max_iterations = " + std::to_string(settings_.max_iterations) +
-            " above the tolerance " + g(settings_.tolerance) + " (worst residual " +
-            g(worst_residual_) + "); set [cd] fail_on_max_iterations = true to stop instead"};
+            " above the tolerance " + six_digits(settings_.tolerance) + " (worst residual " +
+            six_digits(worst_residual_) +
+            "); set [cd] fail_on_max_iterations = true to stop instead"};
 }
 
 template <int D>

@@ -3,23 +3,13 @@
 #include "solvers/ed/ed_engine.hpp"
 
 #include "core/errors.hpp"
+#include "core/number_text.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 
 namespace grains::ed {
-
-namespace {
-
-std::string g(double x) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.6g", x);
-    return buffer;
-}
-
-} // namespace
 
 template <int D>
 EdEngine<D>::EdEngine(const Scene<D>& scene, const EdModel<D>& model)
@@ -218,12 +208,12 @@ std::string EdEngine<D>::describe_cluster(std::uint32_t i) const {
 template <int D>
 void EdEngine<D>::fail_collapse(std::uint32_t i) const {
     const double span = now_ - block_start_[i];
-    const std::string rate =
-        span > 0.0 ? "in " + g(span) + " (rate " + g(collapse_block / span) + ", above"
-                   : "at one instant (the clock no longer advances; above";
-    throw RunFailure("ed: inelastic collapse at t = " + g(now_) + ": grain " + std::to_string(i) +
-                     " had " + std::to_string(collapse_block) + " collisions " + rate +
-                     " the bound " + g(model_.max_collision_rate) +
+    const std::string rate = span > 0.0 ? "in " + six_digits(span) + " (rate " +
+                                              six_digits(collapse_block / span) + ", above"
+                                        : "at one instant (the clock no longer advances; above";
+    throw RunFailure("ed: inelastic collapse at t = " + six_digits(now_) + ": grain " +
+                     std::to_string(i) + " had " + std::to_string(collapse_block) + " collisions " +
+                     rate + " the bound " + six_digits(model_.max_collision_rate) +
                      " per grain per unit time, [ed] max_collision_rate); " +
                      "colliding grains (last partners): " + describe_cluster(i) +
                      ". Rigid grains cannot rest in lasting contact; the TC model ([ed] tc > 0) "
@@ -235,23 +225,24 @@ void EdEngine<D>::fail_overlap(std::uint32_t i, std::uint32_t body, double overl
     throw RunFailure(
         "ed: grain " + std::to_string(i) + " and " +
         (body < n_ ? "grain " + std::to_string(body) : "wall " + std::to_string(body - n_)) +
-        " overlap by " + g(overlap) + " at t = " + g(now_) + ", more than round-off (" +
-        g(model_.overlap_tolerance) + "): a collision was missed");
+        " overlap by " + six_digits(overlap) + " at t = " + six_digits(now_) +
+        ", more than round-off (" + six_digits(model_.overlap_tolerance) +
+        "): a collision was missed");
 }
 
 template <int D>
 void EdEngine<D>::fail_watchdog(std::uint32_t i, double until) const {
     throw RunFailure("ed: more than " + std::to_string(model_.max_events_per_interval) +
-                     " events in the output interval ending at t = " + g(until) +
-                     " (stopped at t = " + g(now_) + ", " + describe_cluster(i) +
+                     " events in the output interval ending at t = " + six_digits(until) +
+                     " (stopped at t = " + six_digits(now_) + ", " + describe_cluster(i) +
                      "; [ed] max_events_per_interval)");
 }
 
 template <int D>
 void EdEngine<D>::fail_impulse(std::uint32_t i, std::uint32_t body) const {
     throw RunFailure(
-        "ed: non-finite impulse at t = " + g(now_) + " between grain " + std::to_string(i) +
-        " and " +
+        "ed: non-finite impulse at t = " + six_digits(now_) + " between grain " +
+        std::to_string(i) + " and " +
         (body < n_ ? "grain " + std::to_string(body) : "wall " + std::to_string(body - n_)));
 }
 

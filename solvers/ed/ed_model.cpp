@@ -2,21 +2,15 @@
 
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
+#include "core/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 namespace grains {
 
 namespace {
-
-std::string g(double x) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.6g", x);
-    return buffer;
-}
 
 template <int D>
 std::vector<std::string> ignored_inputs(const Scene<D>& scene) {
@@ -117,16 +111,17 @@ EdModel<D> make_ed_model(const Scene<D>& scene) {
             model.neighbours_why = "cell lists (automatic: gravity)";
         } else if (model.solid_fraction >= lists_solid_fraction(D)) {
             model.lists = true;
-            model.neighbours_why = "neighbour lists (automatic: φ = " + g(model.solid_fraction) +
-                                   " ≥ " + g(lists_solid_fraction(D)) + ")";
+            model.neighbours_why =
+                "neighbour lists (automatic: φ = " + six_digits(model.solid_fraction) + " ≥ " +
+                six_digits(lists_solid_fraction(D)) + ")";
         } else {
             model.lists = false;
-            model.neighbours_why =
-                "cell lists (automatic: " +
-                (std::isnan(model.solid_fraction)
-                     ? std::string("no box")
-                     : "φ = " + g(model.solid_fraction) + " < " + g(lists_solid_fraction(D))) +
-                ")";
+            model.neighbours_why = "cell lists (automatic: " +
+                                   (std::isnan(model.solid_fraction)
+                                        ? std::string("no box")
+                                        : "φ = " + six_digits(model.solid_fraction) + " < " +
+                                              six_digits(lists_solid_fraction(D))) +
+                                   ")";
         }
         break;
     }
@@ -153,7 +148,7 @@ EdModel<D> make_ed_model(const Scene<D>& scene) {
             v = 1.0;
         }
         model.max_collision_rate = 1e4 * v / d_min;
-        model.rate_origin = "automatic: 10⁴ v/d_min, v = " + g(v);
+        model.rate_origin = "automatic: 10⁴ v/d_min, v = " + six_digits(v);
         if (model.tc > 0.0 && model.max_collision_rate < 100.0 / model.tc) {
             model.max_collision_rate = 100.0 / model.tc;
             model.rate_origin = "automatic: 100/t_c";
@@ -177,10 +172,11 @@ std::string describe_ed_timestep(const Scene<D>& scene) {
     try {
         const EdModel<D> m = make_ed_model(scene);
         std::string line = "none: event-driven (exact collision times), ";
-        line += m.tc > 0.0 ? "TC model t_c = " + g(m.tc) : std::string("TC model off (tc = 0)");
+        line += m.tc > 0.0 ? "TC model t_c = " + six_digits(m.tc)
+                           : std::string("TC model off (tc = 0)");
         line += ", " + m.neighbours_why;
         if (m.lists) {
-            line += ", skin " + g(m.skin);
+            line += ", skin " + six_digits(m.skin);
         }
         return line;
     } catch (const SceneError& e) {

@@ -1,25 +1,19 @@
 #include "solvers/md/md_model.hpp"
 
 #include "core/errors.hpp"
+#include "core/number_text.hpp"
 #include "laws/hertz_damping.hpp"
 #include "laws/hertz_impact.hpp"
 #include "laws/linear_dashpot.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <numbers>
 
 namespace grains {
 
 namespace {
-
-std::string g(double x) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.6g", x);
-    return buffer;
-}
 
 [[noreturn]] void refuse(const std::string& why) {
     throw SceneError("md: " + why);
@@ -140,7 +134,7 @@ MdModel<D> make_md_model(const Scene<D>& scene) {
             refuse("[law] youngs_modulus is required by the Hertz law");
         }
         if (law.restitution < hertz_damping::min_restitution) {
-            refuse("[law] restitution = " + g(law.restitution) +
+            refuse("[law] restitution = " + six_digits(law.restitution) +
                    ": the Hertz dashpot reaches e_N >= 0.01 only (a viscous force cannot stop "
                    "a contact for good)");
         }
@@ -171,7 +165,7 @@ MdModel<D> make_md_model(const Scene<D>& scene) {
             const double t = hertz_impact::duration(k.m_star, k.r_star, e_star, v);
             if (t < tau) {
                 tau = t;
-                model.shortest_pair = k.name + " at " + g(v);
+                model.shortest_pair = k.name + " at " + six_digits(v);
             }
         }
     }
@@ -183,9 +177,9 @@ MdModel<D> make_md_model(const Scene<D>& scene) {
     if (scene.md.timestep > 0.0) {
         model.timestep = scene.md.timestep;
         if (model.timestep > tau / 10 && !scene.md.allow_large_timestep) {
-            refuse("[md] timestep = " + g(model.timestep) + " exceeds τ_c/10 = " + g(tau / 10) +
-                   " (τ_c = " + g(tau) + ", " + model.shortest_pair +
-                   "); set [md] allow_large_timestep = true to run anyway");
+            refuse("[md] timestep = " + six_digits(model.timestep) + " exceeds τ_c/10 = " +
+                   six_digits(tau / 10) + " (τ_c = " + six_digits(tau) + ", " +
+                   model.shortest_pair + "); set [md] allow_large_timestep = true to run anyway");
         }
     } else {
         model.timestep = scene.md.timestep_fraction * tau;
@@ -197,9 +191,9 @@ template <int D>
 std::string describe_md_timestep(const Scene<D>& scene) {
     try {
         const MdModel<D> m = make_md_model(scene);
-        return g(m.timestep) + (scene.md.timestep > 0.0 ? " (given)" : " (automatic)") +
-               " = τ_c / " + g(m.collision_time / m.timestep) + ", τ_c = " + g(m.collision_time) +
-               " (" + m.shortest_pair + ")";
+        return six_digits(m.timestep) + (scene.md.timestep > 0.0 ? " (given)" : " (automatic)") +
+               " = τ_c / " + six_digits(m.collision_time / m.timestep) +
+               ", τ_c = " + six_digits(m.collision_time) + " (" + m.shortest_pair + ")";
     } catch (const SceneError& e) {
         return std::string("cannot run: ") + e.what();
     }

@@ -2,11 +2,11 @@
 
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
+#include "core/number_text.hpp"
 #include "core/observables.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 namespace grains {
@@ -18,12 +18,6 @@ constexpr std::size_t parallel_threshold = 2048;
 
 // How often (in steps) the method reports its progress.
 constexpr std::uint64_t progress_interval = 512;
-
-std::string g(double x) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.6g", x);
-    return buffer;
-}
 
 template <int D>
 bool finite(const Vec<D>& v) {
@@ -163,13 +157,14 @@ void MolecularDynamics<D>::check_divergence(const State<D>& state, std::size_t i
     const MdBody<D>& b = grains_.body[i];
     const double radius = grains_.sphere[i].radius;
     const Vec<D>& force = grains_.force[i];
-    throw RunFailure("md diverged at step " + std::to_string(step_ + 1) +
-                     " (t = " + g(state.time + model_.timestep) + "): grain " + std::to_string(i) +
-                     (finite<D>(force)
-                          ? " would move by " + g(b.v.norm() * model_.timestep / (2 * radius)) +
-                                " diameters in one step (|F| = " + g(force.norm()) + ")"
-                          : " has a non-finite force") +
-                     "; the time step may be too large or the grains too soft");
+    throw RunFailure(
+        "md diverged at step " + std::to_string(step_ + 1) +
+        " (t = " + six_digits(state.time + model_.timestep) + "): grain " + std::to_string(i) +
+        (finite<D>(force)
+             ? " would move by " + six_digits(b.v.norm() * model_.timestep / (2 * radius)) +
+                   " diameters in one step (|F| = " + six_digits(force.norm()) + ")"
+             : " has a non-finite force") +
+        "; the time step may be too large or the grains too soft");
 }
 
 template <int D>
