@@ -3,7 +3,7 @@
 //
 //   grains_bench_ed_collisions [--dimension 2|3] [--sizes 10000,100000] [--phi 0.25,0.45]
 //                              [--collisions C] [--repeats R] [--neighbours auto|cells|lists]
-//                              [--skin s] [--seed S]
+//                              [--skin s] [--seed S] [--renumber k]
 //
 // Scene: granular_gas<D>() (problems/gas/granular_gas.hpp): n grains of d = 1, m = 1 on a
 // lattice at solid fraction φ, Maxwellian velocities at T = 1, e_N = 1, μ = 0, no gravity. Each
@@ -12,6 +12,9 @@
 // each (default max(10⁶, 2 n)) in CPU time of the process and prints the median and the fastest.
 // Output intervals are long (one per run): ed's cost per output instant is O(n), so it stays out of
 // the figure. ed is serial: the figure is one core's whatever OMP_NUM_THREADS says.
+//
+// --renumber k: [ed] renumber_every (renumber the grains every k n events; 0: never; default:
+// ed's).
 //
 // Per line: D, n, φ, neighbour mode, collisions/s (median, best), events per collision, and the
 // resident memory after the runs.
@@ -39,7 +42,8 @@ struct Options {
     int repeats = 3;
     std::string neighbours = "auto";
     std::uint64_t seed = 1;
-    double skin = -1.0; // < 0: ed's automatic skin
+    double skin = -1.0;         // < 0: ed's automatic skin
+    std::int64_t renumber = -1; // < 0: ed's default
 };
 
 template <class T>
@@ -82,6 +86,9 @@ void run(const Options& o, std::size_t n, double phi) {
     Scene<D> s = granular_gas<D>(spec);
     s.ed.frame_collisions = 0;
     s.ed.skin = o.skin;
+    if (o.renumber >= 0) {
+        s.ed.renumber_every = o.renumber;
+    }
     s.ed.max_events_per_interval = std::int64_t{1} << 50;
     s.ed.neighbours = o.neighbours == "cells"   ? EdNeighbours::cells
                       : o.neighbours == "lists" ? EdNeighbours::lists
@@ -119,10 +126,11 @@ void run(const Options& o, std::size_t n, double phi) {
     }
     std::sort(per_second.begin(), per_second.end());
     std::printf(
-        "%dD  n = %8zu  phi = %.2f  %-5s skin %.2f  %10.4g coll/s (best %10.4g)  %.2f ev/coll  "
-        "%6.0f MB\n",
+        "%dD  n = %8zu  phi = %.2f  %-5s skin %.2f  renumber %3lld  %10.4g coll/s (best %10.4g)  "
+        "%.2f ev/coll  %6.0f MB\n",
         D, n, phi, ed.model().lists ? "lists" : "cells", ed.model().lists ? ed.model().skin : 0.0,
-        per_second[per_second.size() / 2], per_second.back(), events_per_collision, resident_mb());
+        static_cast<long long>(s.ed.renumber_every), per_second[per_second.size() / 2],
+        per_second.back(), events_per_collision, resident_mb());
     std::fflush(stdout);
 }
 
@@ -148,6 +156,8 @@ int main(int argc, char** argv) {
             o.neighbours = argv[++k];
         } else if (arg("--skin")) {
             o.skin = std::stod(argv[++k]);
+        } else if (arg("--renumber")) {
+            o.renumber = std::stoll(argv[++k]);
         } else if (arg("--seed")) {
             o.seed = static_cast<std::uint64_t>(std::stoull(argv[++k]));
         } else {

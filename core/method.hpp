@@ -6,7 +6,8 @@
 // model uses, and says what it ignores (ignored_inputs). The driver calls
 //     start(state)                 once, before the first frame (contact detection at t = 0…)
 //     advance(state, until)        repeatedly, to each output instant
-//     series_values(), contacts()  after each advance, for the series row and the frame
+//     series_values(), contacts(), grain_counts()  after each advance, for the series row and
+//                                  the frame
 // advance() may end at a time slightly before `until` when the method steps on a fixed grid
 // (it never steps past `until`): the frame records state.time, not the requested instant.
 //
@@ -14,6 +15,7 @@
 // `state` back to its last good state before throwing, it says so (RunFailure::state_valid) and
 // the driver writes that state as a last frame.
 #include "core/frame_contacts.hpp"
+#include "core/frame_grain_counts.hpp"
 #include "core/scene.hpp"
 #include "core/state.hpp"
 
@@ -50,6 +52,8 @@ class Method {
         (void)state;
         out.clear();
     }
+    // Per-grain counters at the state of the last advance(), for the frame (ed: collisions).
+    virtual void grain_counts(FrameGrainCounts& out) const { out.clear(); }
     // Steps (or events) taken so far, for summaries and progress.
     virtual std::uint64_t steps() const { return 0; }
     // What the user should know at the end of a run that completed (non-converged solves…).

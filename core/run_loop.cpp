@@ -60,12 +60,14 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
 
     std::vector<double> row(names.size());
     FrameContacts<D> contacts;
+    FrameGrainCounts counts;
     auto record = [&] {
         common_series_values<D>(scene, state, std::span<double>(row.data(), common.size()));
         method.series_values(std::span<double>(row.data() + common.size(), own.size()));
         method.contacts(state, contacts);
+        method.grain_counts(counts);
         if (writer) {
-            writer->write_frame(state, contacts);
+            writer->write_frame(state, contacts, counts);
             writer->append_series(state.time, row);
         }
         summary.last_row = {state.time};

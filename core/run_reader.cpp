@@ -274,6 +274,26 @@ FrameContacts<D> RunReader::read_contacts(std::size_t frame) const {
     return out;
 }
 
+std::vector<std::uint32_t> RunReader::read_grain_counts(std::size_t frame,
+                                                        const std::string& name) const {
+    const hdf5::QuietErrors quiet;
+    const Handle group = open_frame(frame);
+    const hid_t f = group.get();
+    if (name.empty() || name.find('/') != std::string::npos ||
+        !hdf5::link_exists(f, name.c_str())) {
+        bad_file(path_,
+                 "frame " + std::to_string(frame) + " has no per-grain counter '" + name + "'");
+    }
+    const std::vector<hsize_t> shape = hdf5::dataset_shape(f, name.c_str(), path_);
+    if (shape.size() != 1 || shape[0] != grains_) {
+        bad_file(path_, name + " of frame " + std::to_string(frame) + " is not (" +
+                            std::to_string(grains_) + ")");
+    }
+    std::vector<std::uint32_t> out(grains_);
+    hdf5::read_dataset(f, name.c_str(), H5T_NATIVE_UINT32, grains_, 0, out.data(), path_);
+    return out;
+}
+
 std::vector<double> RunReader::read_series(std::string_view name) const {
     const hdf5::QuietErrors quiet;
     const bool known = name == "time" || std::find(series_names_.begin(), series_names_.end(),

@@ -61,6 +61,9 @@ class RunReader {
     State<D> read_state(std::size_t frame) const;
     template <int D>
     FrameContacts<D> read_contacts(std::size_t frame) const;
+    // A per-grain counter of the frame (ed: "collisions"), n values in the scene's order; throws
+    // RunFileError if the frame has none of that name.
+    std::vector<std::uint32_t> read_grain_counts(std::size_t frame, const std::string& name) const;
 
     // Series: the names given to the writer (without "time"), their common length, and one
     // series ("time" or a name) of that length.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <string_view>
 
 namespace grains {
 
@@ -100,6 +101,29 @@ void check_frame(const std::filesystem::path& file, std::size_t grains, std::siz
     for (const std::uint8_t status : c.status) {
         if (status > 2) {
             misuse(file, "contact status must be 0 (open), 1 (sticking) or 2 (sliding)");
+        }
+    }
+}
+
+void check_grain_counts(const std::filesystem::path& file, std::size_t grains,
+                        const FrameGrainCounts& counts) {
+    static constexpr std::array<std::string_view, 7> taken = {
+        "position", "velocity",   "angular_velocity", "orientation",
+        "image",    "wall_point", "contacts"};
+    for (std::size_t k = 0; k < counts.size(); ++k) {
+        const std::string& name = counts[k].name;
+        const bool clash = std::find(taken.begin(), taken.end(), name) != taken.end();
+        bool repeated = false;
+        for (std::size_t e = 0; e < k; ++e) {
+            repeated = repeated || counts[e].name == name;
+        }
+        if (name.empty() || name.find('/') != std::string::npos || clash || repeated) {
+            misuse(file, "per-grain counter name '" + name +
+                             "': empty, with a '/', repeated or a dataset of the frame");
+        }
+        if (counts[k].values.size() != grains) {
+            misuse(file, "per-grain counter '" + name + "' must have one entry per grain (" +
+                             std::to_string(grains) + ")");
         }
     }
 }
@@ -271,10 +295,12 @@ void RunWriter<D>::append_series(double time, std::span<const double> values) {
 }
 
 template <int D>
-void RunWriter<D>::write_frame(const State<D>& state, const FrameContacts<D>& contacts) {
+void RunWriter<D>::write_frame(const State<D>& state, const FrameContacts<D>& contacts,
+                               const FrameGrainCounts& counts) {
     require_open("write_frame");
     const hdf5::QuietErrors quiet;
     check_frame<D>(path_, grains_, walls_, state, contacts);
+    check_grain_counts(path_, grains_, counts);
     const std::size_t n = grains_;
     const hid_t dcpl = frame_dataset_creation_.get();
     const std::string name = frame_group_name(frame_times_.size());
@@ -309,6 +335,11 @@ void RunWriter<D>::write_frame(const State<D>& state, const FrameContacts<D>& co
         if (walls_ > 0) {
             hdf5::write_dataset(f, "wall_point", H5T_NATIVE_DOUBLE, walls_, D,
                                 state.wall_point.data(), dcpl, path_);
+        }
+
+        for (const GrainCounts& g : counts) {
+            hdf5::write_dataset(f, g.name.c_str(), H5T_NATIVE_UINT32, n, 0, g.values.data(), dcpl,
+                                path_);
         }
 
         Handle group = hdf5::create_group(f, "contacts", path_);

@@ -7,6 +7,7 @@
 //   /box         attributes lower, upper (D), periodic (D, int32)
 //   /series/     time and one dataset per series name, appended row by row     (rows)
 //   /frames/NNNNNN/  position, velocity, angular_velocity, orientation, image, wall_point,
+//                    the method's per-grain counters (ed: collisions),
 //                    contacts/{i, j, shift, normal, force, gap, status}
 //
 // and rewrites the XDMF sidecar RUN.xdmf (core/xdmf.hpp) beside RUN.h5 for ParaView.
@@ -21,6 +22,7 @@
 // /series/time has its frame, and after a kill the series is at most one row shorter than
 // /frames.
 #include "core/frame_contacts.hpp"
+#include "core/frame_grain_counts.hpp"
 #include "core/hdf5_commit_driver.hpp"
 #include "core/hdf5_file.hpp"
 #include "core/run_layout.hpp"
@@ -60,8 +62,11 @@ class RunWriter {
     // One row: the time, then one value per series name, in the order given at creation.
     void append_series(double time, std::span<const double> values);
 
-    // The frame of `state` (at state.time) and its contacts, then commit, then the sidecar.
-    void write_frame(const State<D>& state, const FrameContacts<D>& contacts);
+    // The frame of `state` (at state.time), its contacts and the method's per-grain counters
+    // (each of n values, named neither like a dataset of the frame nor with a '/'), then commit,
+    // then the sidecar.
+    void write_frame(const State<D>& state, const FrameContacts<D>& contacts,
+                     const FrameGrainCounts& counts = {});
 
     // "completed" or "failed: <message>"; commits, writes the complete sidecar and closes.
     void finish(std::string_view status);

@@ -74,6 +74,8 @@ struct EdSettings {
                                      // 0: automatic
     std::int64_t max_events_per_interval = 0; // watchdog on events per output interval; 0: auto
     std::int64_t frame_collisions = 100000;   // collisions of an interval kept for its frame
+    std::int64_t renumber_every = 50;         // events per grain between renumberings of the grains
+                                              // along a space-filling curve; 0: never
 };
 
 // Grain properties that do not change during a run: structure of arrays by grain index.

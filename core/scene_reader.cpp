@@ -259,6 +259,7 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
         scene.ed.max_events_per_interval =
             f.integer("max_events_per_interval", 1, std::numeric_limits<std::int64_t>::max(), 0);
         scene.ed.frame_collisions = f.integer("frame_collisions", 0, std::int64_t{1} << 40, 100000);
+        scene.ed.renumber_every = f.integer("renumber_every", 0, std::int64_t{1} << 40, 50);
         f.finish();
     }
 }

@@ -18,6 +18,7 @@
 #include "core/boundary.hpp"
 #include "core/space.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -101,9 +102,57 @@ class CellGrid {
         next_.assign(n, empty);
     }
 
-  private:
+    // Cell coordinate along axis a, in [0, cells per axis).
     std::uint32_t coordinate(std::uint32_t cell, int a) const {
         return (cell / static_cast<std::uint32_t>(stride_[a])) % cells_[a];
+    }
+
+    // The position of a cell along a Morton (Z-order) curve: its coordinates' bits interleaved,
+    // 32 bits an axis in 2D, 21 in 3D (a coordinate beyond that is cut to its low bits: the order
+    // stays a valid one, only less local). Cells close in space are mostly close along the curve.
+    std::uint64_t morton_key(std::uint32_t cell) const {
+        if constexpr (D == 2) {
+            return spread_2(coordinate(cell, 0)) | (spread_2(coordinate(cell, 1)) << 1);
+        } else {
+            return spread_3(coordinate(cell, 0)) | (spread_3(coordinate(cell, 1)) << 1) |
+                   (spread_3(coordinate(cell, 2)) << 2);
+        }
+    }
+
+    // The grains renumbered: grain k is the former grain old_of_new[k], in the same cell. Each
+    // cell's list is rebuilt in increasing index.
+    void renumber(const std::vector<std::uint32_t>& old_of_new) {
+        const std::size_t n = old_of_new.size();
+        std::vector<std::uint32_t> cell(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            cell[k] = cell_of_[old_of_new[k]];
+        }
+        std::fill(head_.begin(), head_.end(), empty);
+        for (std::size_t k = n; k-- > 0;) {
+            insert(static_cast<std::uint32_t>(k), cell[k]);
+        }
+    }
+
+  private:
+    // x's low 32 bits spread to the even bits of the result.
+    static std::uint64_t spread_2(std::uint64_t x) {
+        x &= 0xffffffffu;
+        x = (x | (x << 16)) & 0x0000ffff0000ffffu;
+        x = (x | (x << 8)) & 0x00ff00ff00ff00ffu;
+        x = (x | (x << 4)) & 0x0f0f0f0f0f0f0f0fu;
+        x = (x | (x << 2)) & 0x3333333333333333u;
+        x = (x | (x << 1)) & 0x5555555555555555u;
+        return x;
+    }
+    // x's low 21 bits spread to every third bit of the result.
+    static std::uint64_t spread_3(std::uint64_t x) {
+        x &= 0x1fffffu;
+        x = (x | (x << 32)) & 0x001f00000000ffffu;
+        x = (x | (x << 16)) & 0x001f0000ff0000ffu;
+        x = (x | (x << 8)) & 0x100f00f00f00f00fu;
+        x = (x | (x << 4)) & 0x10c30c30c30c30c3u;
+        x = (x | (x << 2)) & 0x1249249249249249u;
+        return x;
     }
 
     std::array<double, D> origin_{};  // lower corner of cell 0

@@ -88,11 +88,17 @@ void EdEngine<D>::start() {
     }
     records_.assign(model_.frame_collisions, CollisionRecord<D>{});
     calendar_.reset(n);
-    State<D> initial = s;
-    initial.position = position;
-    initial.image = image_;
-    initial.time = 0.0;
-    reset_interval(0.0, initial);
+    scene_index_.resize(n);
+    slot_.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        scene_index_[i] = slot_[i] = i;
+    }
+    renumberings_ = 0;
+    next_renumber_ = model_.renumber_interval;
+    if (model_.renumber_interval > 0) {
+        renumber();
+    }
+    reset_interval(0.0, s); // reads the velocities only
     predict_all();
 }
 
@@ -128,19 +134,20 @@ void EdEngine<D>::synchronise(double t, State<D>& out) const {
     const std::size_t n = n_;
     out.resize(n, scene_.wall_count());
     for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t g = scene_index_[i]; // out is in the scene's order
         const Flight<D>& f = flight_[i];
         const double dt = t - f.t;
         if (fixed_[i]) {
-            out.position[i] = f.x + dt * f.v;
-            out.velocity[i] = f.v;
+            out.position[g] = f.x + dt * f.v;
+            out.velocity[g] = f.v;
         } else {
-            out.position[i] = f.x + dt * f.v + (0.5 * dt * dt) * gravity_;
-            out.velocity[i] = f.v + dt * gravity_;
+            out.position[g] = f.x + dt * f.v + (0.5 * dt * dt) * gravity_;
+            out.velocity[g] = f.v + dt * gravity_;
         }
-        out.angular_velocity[i] = spin_[i];
-        out.orientation[i] = rotated(orientation_[i], spin_[i], t - orientation_time_[i]);
-        out.image[i] = image_[i];
-        scene_.box.wrap(out.position[i], out.image[i]);
+        out.angular_velocity[g] = spin_[i];
+        out.orientation[g] = rotated(orientation_[i], spin_[i], t - orientation_time_[i]);
+        out.image[g] = image_[i];
+        scene_.box.wrap(out.position[g], out.image[g]);
     }
     for (std::size_t w = 0; w < scene_.wall_count(); ++w) {
         out.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * t;
@@ -159,12 +166,14 @@ double EdEngine<D>::kinetic_integral(double t) const {
 
 template <int D>
 void EdEngine<D>::reset_interval(double t, const State<D>& state) {
+    // In the scene's order (state's), whatever the engine's numbering: the same sums bit for bit.
+    const GrainProperties& grains = scene_.grains;
     double k = 0.0;
     Vec<D> p = Vec<D>::Zero();
-    for (std::size_t i = 0; i < n_; ++i) {
-        if (!fixed_[i]) {
-            k += 0.5 * mass_[i] * state.velocity[i].squaredNorm();
-            p += mass_[i] * state.velocity[i];
+    for (std::size_t g = 0; g < n_; ++g) {
+        if (!grains.fixed[g]) {
+            k += 0.5 * grains.mass[g] * state.velocity[g].squaredNorm();
+            p += grains.mass[g] * state.velocity[g];
         }
     }
     kinetic_ = k;
@@ -177,11 +186,17 @@ void EdEngine<D>::reset_interval(double t, const State<D>& state) {
 }
 
 template <int D>
+std::string EdEngine<D>::body_name(std::uint32_t body) const {
+    return body < n_ ? "grain " + std::to_string(scene_index_[body])
+                     : "wall " + std::to_string(body - n_);
+}
+
+template <int D>
 std::string EdEngine<D>::describe_cluster(std::uint32_t i) const {
     // The grain, then the chain of last partners: the grains that collide among themselves.
     std::vector<std::uint32_t> seen{i};
     std::uint32_t b = i;
-    std::string text = "grain " + std::to_string(i);
+    std::string text = body_name(i);
     for (int k = 0; k < 8; ++k) {
         const std::uint32_t next = last_partner_[b];
         if (next == std::numeric_limits<std::uint32_t>::max()) {
@@ -195,8 +210,7 @@ std::string EdEngine<D>::describe_cluster(std::uint32_t i) const {
             break;
         }
         seen.push_back(next);
-        text +=
-            next < n_ ? ", grain " + std::to_string(next) : ", wall " + std::to_string(next - n_);
+        text += ", " + body_name(next);
         if (next >= n_) {
             break;
         }
@@ -211,9 +225,9 @@ void EdEngine<D>::fail_collapse(std::uint32_t i) const {
     const std::string rate = span > 0.0 ? "in " + six_digits(span) + " (rate " +
                                               six_digits(collapse_block / span) + ", above"
                                         : "at one instant (the clock no longer advances; above";
-    throw RunFailure("ed: inelastic collapse at t = " + six_digits(now_) + ": grain " +
-                     std::to_string(i) + " had " + std::to_string(collapse_block) + " collisions " +
-                     rate + " the bound " + six_digits(model_.max_collision_rate) +
+    throw RunFailure("ed: inelastic collapse at t = " + six_digits(now_) + ": " + body_name(i) +
+                     " had " + std::to_string(collapse_block) + " collisions " + rate +
+                     " the bound " + six_digits(model_.max_collision_rate) +
                      " per grain per unit time, [ed] max_collision_rate); " +
                      "colliding grains (last partners): " + describe_cluster(i) +
                      ". Rigid grains cannot rest in lasting contact; the TC model ([ed] tc > 0) "
@@ -240,10 +254,8 @@ void EdEngine<D>::fail_watchdog(std::uint32_t i, double until) const {
 
 template <int D>
 void EdEngine<D>::fail_impulse(std::uint32_t i, std::uint32_t body) const {
-    throw RunFailure(
-        "ed: non-finite impulse at t = " + six_digits(now_) + " between grain " +
-        std::to_string(i) + " and " +
-        (body < n_ ? "grain " + std::to_string(body) : "wall " + std::to_string(body - n_)));
+    throw RunFailure("ed: non-finite impulse at t = " + six_digits(now_) + " between " +
+                     body_name(i) + " and " + body_name(body));
 }
 
 template class EdEngine<2>;

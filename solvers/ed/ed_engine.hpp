@@ -27,6 +27,16 @@
 // allocation (the lists grow their stride at most a few times in a run), no virtual call (the
 // loop is instantiated per neighbour mode, gravity, and presence of fixed grains).
 //
+// Renumbering (ed_renumber.cpp): the engine numbers the grains in its own order, that of the
+// cells along a Morton curve, so that grains near each other in space are near each other in
+// memory (a prediction reads the records of 10–30 neighbours: in the scene's order they are
+// scattered over the arrays, and at 10⁵ grains and beyond every one is a cache miss). It
+// renumbers at the start and every model.renumber_interval events. The numbering is invisible
+// outside: every interface (synchronise, records, collisions_of, messages) speaks of the scene's
+// indices, and ties (two events at the same time, two partners at the same time) are broken by
+// the scene's index, so that the events and every floating-point result are bitwise the same
+// with or without renumbering.
+//
 // Fixed grains move with their imposed velocity and spin, without gravity, and take part in
 // collisions as bodies of infinite mass; their counters never change (their trajectory never
 // does). Two fixed grains, or a fixed grain and a wall, never collide.
@@ -48,6 +58,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace grains::ed {
@@ -139,9 +150,15 @@ class EdEngine {
     }
     std::size_t record_count() const { return record_count_; }
 
+    // The cells and lists, in the engine's numbering: grain k there is scene grain
+    // scene_index(k).
     const CellGrid<D>& grid() const { return grid_; }
     const NeighbourLists& lists() const { return lists_; }
-    std::uint32_t collisions_of(std::size_t grain) const { return counter_[grain]; }
+    std::uint32_t scene_index(std::uint32_t k) const { return scene_index_[k]; }
+    std::uint32_t engine_index(std::size_t grain) const { return slot_[grain]; }
+    std::uint64_t renumberings() const { return renumberings_; }
+    // Collisions of the scene's grain `grain` since the start (fixed grains: 0).
+    std::uint32_t collisions_of(std::size_t grain) const { return counter_[slot_[grain]]; }
 
     void set_progress(std::function<void(double)> progress) { progress_ = std::move(progress); }
 
@@ -166,6 +183,9 @@ class EdEngine {
     double crossing_time(std::uint32_t i, const Vec<D>& a, std::uint8_t& face) const;
 
     void build_lists();
+    void renumber();
+    // The scene's name of a body: grain k as its scene index, a wall as "wall w".
+    std::string body_name(std::uint32_t body) const;
     bool free_grain(std::uint32_t i) const { return !fixed_[i]; }
     void integrate_kinetic(double t);
     void count_collision(std::uint32_t i);
@@ -206,6 +226,13 @@ class EdEngine {
     std::vector<double> last_collision_;      // TC model: time of the grain's previous collision
     std::vector<double> block_start_;         // collapse test: start of the current block
     std::vector<std::uint32_t> last_partner_; // body of the last collision (diagnostics)
+
+    // The numbering: engine grain k is scene grain scene_index_[k], scene grain g is engine grain
+    // slot_[g].
+    std::vector<std::uint32_t> scene_index_;
+    std::vector<std::uint32_t> slot_;
+    std::uint64_t next_renumber_ = 0; // event count at which to renumber next
+    std::uint64_t renumberings_ = 0;
 
     CellGrid<D> grid_;           // grains by position (cell lists) or by list centre
     std::vector<Vec<D>> centre_; // (n) list centres (neighbour lists)

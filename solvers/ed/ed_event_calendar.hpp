@@ -5,11 +5,12 @@
 // future and unsorted buckets for the rest).
 //
 // Time is cut into blocks of width w, block b = ⌊(t − t_0)/w⌋. The current block's events are in a
-// small indexed 4-ary heap (ordered by (time, grain)); the next M − 1 blocks each have an
+// small indexed 4-ary heap (ordered by (time, rank), the rank being the grain's scene index,
+// which `relabel` keeps when the engine renumbers its grains); the next M − 1 blocks each have an
 // unsorted doubly linked list of grains (a bucket, O(1) insertion and removal); later events are
 // in an overflow list, and events at +∞ in a list of their own. When the heap runs dry the next
 // block's bucket is poured into it; every M blocks the overflow list is sorted out again. The
-// keys (time, grain) are all distinct, so events come out in exactly the order of the heap of
+// keys (time, rank) are all distinct, so events come out in exactly the order of the heap of
 // ed_event_heap.hpp: the calendar changes the cost, never the trajectory.
 //
 // The width adapts: w is set from the grains' event times when the calendar is filled (the mean
@@ -35,7 +36,8 @@ class EventCalendar {
   public:
     struct Entry {
         double time;
-        std::uint32_t grain;
+        std::uint32_t grain; // the engine's index
+        std::uint32_t rank;  // the scene's index: the tie-break
     };
     static_assert(sizeof(Entry) == 16);
 
@@ -47,6 +49,7 @@ class EventCalendar {
     void reset(std::size_t n) {
         n_ = n;
         time_.assign(n, infinity);
+        rank_.resize(n);
         place_.assign(n, never_place);
         next_.assign(n, none);
         prev_.assign(n, none);
@@ -54,6 +57,7 @@ class EventCalendar {
         heap_.reserve(64);
         never_head_ = none;
         for (std::uint32_t i = 0; i < n; ++i) {
+            rank_[i] = i;
             link(never_head_, i);
         }
         overflow_head_ = none;
@@ -87,6 +91,22 @@ class EventCalendar {
         ++turn_events_;
     }
 
+    // Grain g becomes grain new_of_old[g], keeping its time and rank: the calendar is re-filled,
+    // O(n); the order of events does not change (the keys do not).
+    void relabel(const std::vector<std::uint32_t>& new_of_old) {
+        std::vector<double> time(n_);
+        std::vector<std::uint32_t> rank(n_);
+        for (std::size_t g = 0; g < n_; ++g) {
+            time[new_of_old[g]] = time_[g];
+            rank[new_of_old[g]] = rank_[g];
+        }
+        reset(n_);
+        rank_.swap(rank);
+        for (std::uint32_t i = 0; i < n_; ++i) {
+            set(i, time[i]);
+        }
+    }
+
   private:
     static constexpr double infinity = std::numeric_limits<double>::infinity();
     static constexpr std::uint32_t none = 0xffffffffu;
@@ -96,7 +116,7 @@ class EventCalendar {
     static constexpr std::int64_t bucket_place = -3; // −3 − k for bucket k
 
     static bool before(const Entry& a, const Entry& b) {
-        return a.time < b.time || (a.time == b.time && a.grain < b.grain);
+        return a.time < b.time || (a.time == b.time && a.rank < b.rank);
     }
 
     void link(std::uint32_t& head, std::uint32_t i) {
@@ -248,7 +268,7 @@ class EventCalendar {
         place_[e.grain] = static_cast<std::int64_t>(k);
     }
     void heap_push(std::uint32_t i) {
-        heap_.push_back({time_[i], i});
+        heap_.push_back({time_[i], i, rank_[i]});
         sift_up(heap_.size() - 1, heap_.back());
     }
     void heap_erase(std::size_t k) {
@@ -299,6 +319,7 @@ class EventCalendar {
 
     std::size_t n_ = 0;
     std::vector<double> time_;                     // (n) event time of each grain
+    std::vector<std::uint32_t> rank_;              // (n) scene index of each grain
     std::vector<std::int64_t> place_;              // (n) heap slot, or bucket / overflow / never
     std::vector<std::uint32_t> next_;              // (n) list links (buckets, overflow, never)
     std::vector<std::uint32_t> prev_;              // (n)
@@ -313,7 +334,7 @@ class EventCalendar {
     std::uint64_t turn_events_ = 0;
     std::size_t ring_events_ = 0; // events in the buckets
     bool pending_refill_ = true;
-    Entry never_entry_{infinity, 0};
+    Entry never_entry_{infinity, 0, 0};
 };
 
 } // namespace grains::ed

@@ -3,9 +3,12 @@
 //
 // ed schedules a single event per grain (its earliest predicted event, Smallenburg 2022), so the
 // calendar is a priority queue over grains whose keys change: `set(i, t)` moves grain i's entry
-// up or down, O(log₄ n); `top()` is the earliest. Keys are (time, grain), compared
-// lexicographically: no two keys are equal, so the order in which events come out depends only
-// on the keys, never on the history of the heap (determinism, ties broken by grain index).
+// up or down, O(log₄ n); `top()` is the earliest. Keys are (time, rank), compared
+// lexicographically, the rank of a grain being its index in the scene: no two keys are equal, so
+// the order in which events come out depends only on the keys, never on the history of the heap
+// (determinism, ties broken by scene index). The engine renumbers its grains from time to time
+// (ed_renumber.cpp); `relabel` then renames the grains of the entries and keeps their ranks, so
+// that the order of events is the same whatever the engine's numbering.
 //
 // Four children per node, 16-byte entries, and the root stored in slot 3 of a 64-byte aligned
 // array: the four children of a node fill exactly one cache line, and the heap is half as deep as
@@ -23,18 +26,32 @@ class EventHeap {
   public:
     struct Entry {
         double time;
-        std::uint32_t grain;
+        std::uint32_t grain; // the engine's index
+        std::uint32_t rank;  // the scene's index: the tie-break
     };
     static_assert(sizeof(Entry) == 16, "four children per cache line");
 
     // n grains, every one at time +∞.
     void reset(std::size_t n) {
         n_ = n;
-        heap_.assign(n + offset, Entry{std::numeric_limits<double>::infinity(), 0});
+        heap_.assign(n + offset, Entry{std::numeric_limits<double>::infinity(), 0, 0});
         where_.resize(n);
         for (std::size_t k = 0; k < n; ++k) {
-            place(k, {std::numeric_limits<double>::infinity(), static_cast<std::uint32_t>(k)});
+            const auto grain = static_cast<std::uint32_t>(k);
+            place(k, {std::numeric_limits<double>::infinity(), grain, grain});
         }
+    }
+
+    // Grain g becomes grain new_of_old[g], keeping its time and rank: O(n), the heap's order
+    // untouched (the keys do not change).
+    void relabel(const std::vector<std::uint32_t>& new_of_old) {
+        std::vector<std::uint32_t> where(n_);
+        for (std::size_t k = 0; k < n_; ++k) {
+            Entry& e = heap_[k + offset];
+            e.grain = new_of_old[e.grain];
+            where[e.grain] = static_cast<std::uint32_t>(k);
+        }
+        where_.swap(where);
     }
 
     bool empty() const { return n_ == 0; }
@@ -44,7 +61,7 @@ class EventHeap {
     // Gives grain i the event time t (any time: earlier or later than its previous one).
     void set(std::uint32_t grain, double time) {
         std::size_t k = where_[grain];
-        const Entry e{time, grain};
+        const Entry e{time, grain, at(k).rank};
         if (before(e, at(k))) {
             sift_up(k, e);
         } else {
@@ -54,7 +71,7 @@ class EventHeap {
 
   private:
     static bool before(const Entry& a, const Entry& b) {
-        return a.time < b.time || (a.time == b.time && a.grain < b.grain);
+        return a.time < b.time || (a.time == b.time && a.rank < b.rank);
     }
 
     // Logical node k lives in slot k + offset: its children 4k + 1 … 4k + 4 then sit at bytes

@@ -97,6 +97,10 @@ void EdEngine<D>::loop(double until) {
         if ((counts_.events & (progress_interval - 1)) == 0 && progress_) {
             progress_(now_);
         }
+        if (counts_.events == next_renumber_) {
+            renumber();
+            next_renumber_ += model_.renumber_interval;
+        }
     }
 }
 
@@ -166,7 +170,9 @@ void EdEngine<D>::predict(std::uint32_t i) {
         } else {
             tau = first_contact_linear<D>(l0, u, sigma, tmin);
         }
-        if (tau < tmin) {
+        // Two partners at the same time: the lower scene index, whatever the engine's order.
+        if (tau < tmin || (tau == tmin && event.kind == EventKind::grain &&
+                           scene_index_[j] < scene_index_[event.partner])) {
             tmin = tau;
             event = {j, counter_[j], EventKind::grain, 0};
         }
@@ -274,7 +280,8 @@ void EdEngine<D>::record(std::uint32_t i, std::uint32_t j, const std::array<std:
     if (cap == 0) {
         return;
     }
-    records_[record_next_] = {i, j, shift, impact.sliding, normal, impact.impulse};
+    const std::uint32_t body = j < n_ ? scene_index_[j] : j; // the scene's indices
+    records_[record_next_] = {scene_index_[i], body, shift, impact.sliding, normal, impact.impulse};
     record_next_ = record_next_ + 1 == cap ? 0 : record_next_ + 1;
     record_count_ = std::min(record_count_ + 1, cap);
 }
@@ -417,11 +424,14 @@ void EdEngine<D>::rebuild_list(std::uint32_t i) {
     centre_[i] = f.x;
     grid_.remove(i);
     grid_.insert(i, grid_.cell_of_point(f.x));
+    // i's entry in each old neighbour's list: i at the opposite shift, listed once.
     for (const std::uint32_t* e = lists_.begin(i); e != lists_.end(i); ++e) {
-        lists_.remove(NeighbourLists::grain_of(*e), i);
+        const std::uint32_t back = shift_codes<D> - 1 - NeighbourLists::shift_of(*e);
+        lists_.remove(NeighbourLists::grain_of(*e), NeighbourLists::entry_of(i, back));
     }
     lists_.clear(i);
     const bool fixed_i = Fixed && fixed_[i];
+    const double widest = f.radius + 0.5 * model_.d_max + model_.skin;
     std::array<typename CellGrid<D>::Neighbour, 27> stencil;
     const int cells = grid_.stencil(grid_.cell(i), stencil);
     for (int c = 0; c < cells; ++c) {
@@ -431,9 +441,15 @@ void EdEngine<D>::rebuild_list(std::uint32_t i) {
             if (j == i || (Fixed && fixed_i && fixed_[j])) {
                 continue;
             }
+            // First against the largest cutoff, from the centres alone: most candidates of the
+            // 3^D cells are beyond it, and their flight records (the radius) are not read.
             const Vec<D> l = centre_[j] + offset - f.x;
+            const double l2 = l.squaredNorm();
+            if (!(l2 < widest * widest)) {
+                continue;
+            }
             const double cut = f.radius + flight_[j].radius + model_.skin;
-            if (l.squaredNorm() < cut * cut) {
+            if (l2 < cut * cut) {
                 lists_.add(i, j, stencil[c].shift);
                 lists_.add(j, i, shift_codes<D> - 1 - stencil[c].shift);
             }

@@ -164,6 +164,8 @@ EdModel<D> make_ed_model(const Scene<D>& scene) {
                                                         : std::numeric_limits<std::uint64_t>::max();
     }
     model.frame_collisions = static_cast<std::size_t>(scene.ed.frame_collisions);
+    model.renumber_interval = static_cast<std::uint64_t>(scene.ed.renumber_every) *
+                              static_cast<std::uint64_t>(scene.grain_count());
     return model;
 }
 

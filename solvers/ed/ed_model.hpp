@@ -16,7 +16,8 @@
 //                   the r.m.s. speed of the free grains, the speeds of walls and fixed grains and
 //                   √(|g| d_max) (1 if all vanish), and at least 100 / t_c with the TC model;
 //   watchdog        at most [ed] max_events_per_interval events per output interval, else
-//                   10⁷ + 10 R n_free Δt_out.
+//                   10⁷ + 10 R n_free Δt_out;
+//   renumbering     every [ed] renumber_every × n events (ed_renumber.cpp), 0: never.
 #include "core/scene.hpp"
 #include "solvers/ed/ed_collision.hpp"
 
@@ -43,6 +44,7 @@ struct EdModel {
     std::string rate_origin;         // "given" or how the automatic R was derived
     std::uint64_t max_events_per_interval = 0;
     std::size_t frame_collisions = 0;
+    std::uint64_t renumber_interval = 0; // events between renumberings of the grains; 0: never
 
     std::vector<std::string> ignored; // inputs ed does not use, for the user
 };

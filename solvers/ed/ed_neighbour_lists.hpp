@@ -45,23 +45,48 @@ class NeighbourLists {
         if (count_[i] == stride_) {
             grow();
         }
-        entries_[i * stride_ + count_[i]++] = j | (shift << grain_bits);
+        entries_[i * stride_ + count_[i]++] = entry_of(j, shift);
     }
 
-    // Removes every entry of grain j from i's list (order of the others is not kept).
-    void remove(std::uint32_t i, std::uint32_t j) {
+    // Removes the entry `entry` (a grain and a shift) from i's list, where it is once: a grain
+    // is listed once per shift (the cell stencil gives each image once). The order of the others
+    // is not kept.
+    void remove(std::uint32_t i, std::uint32_t entry) {
         std::uint32_t* e = &entries_[i * stride_];
+        const std::uint32_t last = --count_[i];
         std::uint32_t k = 0;
-        while (k < count_[i]) {
-            if (grain_of(e[k]) == j) {
-                e[k] = e[--count_[i]];
-            } else {
-                ++k;
-            }
+        while (e[k] != entry) {
+            ++k;
         }
+        e[k] = e[last];
+    }
+
+    // The entry of i's list for grain j at shift code `shift`.
+    static std::uint32_t entry_of(std::uint32_t j, std::uint32_t shift) {
+        return j | (shift << grain_bits);
     }
 
     void clear(std::uint32_t i) { count_[i] = 0; }
+
+    // The grains renumbered: grain k is the former grain old_of_new[k] (new_of_old the inverse),
+    // its list that of the former grain with every entry renamed. O(n K).
+    void renumber(const std::vector<std::uint32_t>& old_of_new,
+                  const std::vector<std::uint32_t>& new_of_old) {
+        const std::size_t n = count_.size();
+        std::vector<std::uint32_t> count(n);
+        std::vector<std::uint32_t> entries(n * stride_, 0);
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::uint32_t old = old_of_new[k];
+            count[k] = count_[old];
+            const std::uint32_t* from = &entries_[old * stride_];
+            std::uint32_t* to = &entries[k * stride_];
+            for (std::uint32_t e = 0; e < count[k]; ++e) {
+                to[e] = new_of_old[grain_of(from[e])] | (from[e] & ~grain_mask);
+            }
+        }
+        count_.swap(count);
+        entries_.swap(entries);
+    }
 
   private:
     void grow() {

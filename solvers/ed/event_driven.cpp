@@ -127,6 +127,16 @@ void EventDriven<D>::contacts(const State<D>& state, FrameContacts<D>& out) cons
     });
 }
 
+template <int D>
+void EventDriven<D>::grain_counts(FrameGrainCounts& out) const {
+    out.resize(1);
+    out[0].name = "collisions";
+    out[0].values.resize(scene_.grain_count());
+    for (std::size_t g = 0; g < out[0].values.size(); ++g) {
+        out[0].values[g] = engine_.collisions_of(g);
+    }
+}
+
 template class EventDriven<2>;
 template class EventDriven<3>;
 

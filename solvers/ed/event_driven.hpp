@@ -16,7 +16,9 @@
 // Frames: the grains at the output instant. Contacts are instantaneous, so a frame's contacts are
 // the collisions of the interval that ends at it (the last [ed] frame_collisions of them), each
 // with force = impulse / Δt_interval: summed over a complete interval, Σ ℓ ⊗ force / V is the
-// collisional stress of that interval. status is 1 (sticking branch) or 2 (sliding).
+// collisional stress of that interval. status is 1 (sticking branch) or 2 (sliding). Each frame
+// also holds `collisions`, the grain–grain and grain–wall collisions of each grain since the
+// start (uint32, fixed grains 0).
 //
 // Failure: the engine's RunFailure (inelastic collapse, missed collision, watchdog) is passed on
 // with the state synchronised at the failing event's time, which the driver writes as a last
@@ -44,6 +46,7 @@ class EventDriven final : public Method<D> {
     void advance(State<D>& state, double until) override;
     void series_values(std::span<double> out) const override;
     void contacts(const State<D>& state, FrameContacts<D>& out) const override;
+    void grain_counts(FrameGrainCounts& out) const override;
     std::uint64_t steps() const override { return engine_.counts().events; }
 
     const EdModel<D>& model() const { return model_; }

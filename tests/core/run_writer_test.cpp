@@ -195,14 +195,20 @@ TEST_CASE("the writer rejects inconsistent input before touching the file", "[co
     const std::array<double, 2> two{1.0, 2.0};
     CHECK_THROWS_AS(writer.append_series(0.0, two), std::invalid_argument);
     CHECK_THROWS_AS(writer.finish("done"), std::invalid_argument);
+    const std::vector<std::uint32_t> four{1, 2, 3, 4};
+    CHECK_THROWS_AS(writer.write_frame(s, c, {{"bounces", {1, 2, 3}}}), std::invalid_argument);
+    CHECK_THROWS_AS(writer.write_frame(s, c, {{"velocity", four}}), std::invalid_argument);
+    CHECK_THROWS_AS(writer.write_frame(s, c, {{"a/b", four}}), std::invalid_argument);
+    CHECK_THROWS_AS(writer.write_frame(s, c, {{"n", four}, {"n", four}}), std::invalid_argument);
     CHECK(writer.frame_count() == 0);
 
-    writer.write_frame(s, c);
+    writer.write_frame(s, c, {{"bounces", four}});
     writer.finish("failed: solver diverged at t = 0.5");
     CHECK_THROWS_AS(writer.write_frame(s, c), std::logic_error);
     const RunReader run(folder / "run.h5");
     CHECK(run.frame_count() == 1);
     CHECK(run.status() == "failed: solver diverged at t = 0.5");
+    CHECK(run.read_grain_counts(0, "bounces") == four);
 }
 
 TEST_CASE("writer errors name the file and HDF5 prints nothing", "[core][output]") {

@@ -208,7 +208,8 @@ TEST_CASE("an unknown key is an error with a suggestion", "[core][scene_reader]"
         const std::string ed = error_of(design_example + "tcc = 1e-5\n");
         CHECK(ed.find("[ed] unknown key 'tcc' (did you mean 'tc'?") != std::string::npos);
         CHECK(ed.find("allowed: neighbours, skin, tc, max_collision_rate, "
-                      "max_events_per_interval, frame_collisions") != std::string::npos);
+                      "max_events_per_interval, frame_collisions, renumber_every") !=
+              std::string::npos);
     }
 }
 
@@ -345,12 +346,13 @@ TEST_CASE("[ed] keys: values, defaults, types and ranges", "[core][scene_reader]
         CHECK(s.ed.max_collision_rate == 0.0);
         CHECK(s.ed.max_events_per_interval == 0);
         CHECK(s.ed.frame_collisions == 100000);
+        CHECK(s.ed.renumber_every == 50);
     }
     SECTION("every key") {
         const AnyScene any = read_scene_text(
             design_example + "neighbours = \"lists\"\nskin = 0.4\ntc = 1e-5\n"
                              "max_collision_rate = 1e6\nmax_events_per_interval = 123\n"
-                             "frame_collisions = 0\n",
+                             "frame_collisions = 0\nrenumber_every = 0\n",
             "scene.toml");
         const Scene<2>& s = std::get<Scene<2>>(any);
         CHECK(s.ed.neighbours == EdNeighbours::lists);
@@ -359,6 +361,7 @@ TEST_CASE("[ed] keys: values, defaults, types and ranges", "[core][scene_reader]
         CHECK(s.ed.max_collision_rate == 1e6);
         CHECK(s.ed.max_events_per_interval == 123);
         CHECK(s.ed.frame_collisions == 0);
+        CHECK(s.ed.renumber_every == 0);
         const AnyScene cells = read_scene_text(design_example, "s.toml",
                                                std::vector<std::string>{"ed.neighbours=cells"});
         CHECK(std::get<Scene<2>>(cells).ed.neighbours == EdNeighbours::cells);
@@ -382,6 +385,7 @@ TEST_CASE("[ed] keys: values, defaults, types and ranges", "[core][scene_reader]
          "[ed] max_events_per_interval = 1.5: expected an integer"},
         {"frame_collisions = -1", "[ed] frame_collisions = -1: must be an integer in [0,"},
         {"frame_collisions = true", "[ed] frame_collisions = true: expected an integer"},
+        {"renumber_every = -1", "[ed] renumber_every = -1: must be an integer in [0,"},
     };
     for (const Case& c : cases) {
         const std::string m = error_of(design_example + c.line + "\n");

@@ -1,7 +1,7 @@
 // The ed method on scenes with exact answers: free flight with wrapping, head-on and oblique
 // rough collisions (through periodic images), walls and fixed grains in imposed motion, a ball on
 // a fixed grain under gravity (degree-4 event times); determinism, the two neighbour modes,
-// outputs, refusals and the watchdog.
+// outputs (series, frame collisions, collisions per grain), refusals and the watchdog.
 #include "core/errors.hpp"
 #include "core/observables.hpp"
 #include "core/run_loop.hpp"
@@ -376,6 +376,38 @@ TEST_CASE("run file: ed's series and its frames' collisions", "[solvers][ed]") {
         CHECK(c.j[k] < 300u);
     }
     CHECK(reader.read_contacts<2>(0).size() == 0);
+    // Collisions per grain in every frame: none at first, never fewer later, twice the
+    // collisions in all (no walls), each grain's own count at the end, in the scene's order.
+    std::vector<std::uint32_t> before(300, 0);
+    for (std::size_t f = 0; f < reader.frame_count(); ++f) {
+        const std::vector<std::uint32_t> per = reader.read_grain_counts(f, "collisions");
+        REQUIRE(per.size() == 300);
+        std::uint64_t total = 0;
+        for (std::size_t g = 0; g < per.size(); ++g) {
+            CHECK(per[g] >= before[g]);
+            CHECK((f > 0 || per[g] == 0));
+            total += per[g];
+        }
+        CHECK(total == 2 * static_cast<std::uint64_t>(collisions[f]));
+        before = per;
+    }
+    for (std::uint32_t g = 0; g < 300; ++g) {
+        CHECK(before[g] == ed.engine().collisions_of(g));
+    }
+    // The grains of the last frame's collisions: each collided at least as often as it appears.
+    std::vector<std::uint32_t> seen(300, 0);
+    for (std::size_t k = 0; k < c.size(); ++k) {
+        ++seen[c.i[k]];
+        ++seen[c.j[k]];
+    }
+    const std::vector<std::uint32_t> last = reader.read_grain_counts(4, "collisions");
+    const std::vector<std::uint32_t> previous = reader.read_grain_counts(3, "collisions");
+    for (std::uint32_t g = 0; g < 300; ++g) {
+        CHECK(last[g] - previous[g] >= seen[g]);
+    }
+    CHECK_THROWS_AS(reader.read_grain_counts(1, "position"), RunFileError);
+    CHECK_THROWS_AS(reader.read_grain_counts(1, "contacts/i"), RunFileError);
+    CHECK_THROWS_AS(reader.read_grain_counts(1, "bounces"), RunFileError);
 }
 
 TEST_CASE("the event watchdog stops a run that takes too many events", "[solvers][ed]") {
