@@ -66,6 +66,17 @@ void EdEngine<D>::loop(double until) {
         now_ = top.time;
         ++counts_.events;
         const Event event = event_[i];
+        if constexpr (Lists) {
+            // Asked for early, while the grains are advanced and collide: the lists the
+            // predictions will read.
+            __builtin_prefetch(lists_.begin(i));
+            if (event.kind == EventKind::grain) {
+                __builtin_prefetch(lists_.begin(event.partner));
+            }
+        }
+        if (event.kind == EventKind::grain) {
+            __builtin_prefetch(&flight_[event.partner]);
+        }
         advance<Gravity, Fixed>(i, now_);
         switch (event.kind) {
         case EventKind::grain: {
@@ -179,6 +190,12 @@ void EdEngine<D>::predict(std::uint32_t i) {
     };
     if constexpr (Lists) {
         const std::uint32_t* end = lists_.end(i);
+        // The neighbours' records are scattered cache lines: asked for all at once, their
+        // misses overlap instead of following one another (each test's branches stall the
+        // pipeline on its own load).
+        for (const std::uint32_t* e = lists_.begin(i); e != end; ++e) {
+            __builtin_prefetch(&flight_[NeighbourLists::grain_of(*e)]);
+        }
         for (const std::uint32_t* e = lists_.begin(i); e != end; ++e) {
             test(NeighbourLists::grain_of(*e), NeighbourLists::shift_of(*e));
         }
@@ -424,7 +441,11 @@ void EdEngine<D>::rebuild_list(std::uint32_t i) {
     centre_[i] = f.x;
     grid_.remove(i);
     grid_.insert(i, grid_.cell_of_point(f.x));
-    // i's entry in each old neighbour's list: i at the opposite shift, listed once.
+    // i's entry in each old neighbour's list: i at the opposite shift, listed once. The rows
+    // are asked for all at once first, so that their misses overlap.
+    for (const std::uint32_t* e = lists_.begin(i); e != lists_.end(i); ++e) {
+        __builtin_prefetch(lists_.begin(NeighbourLists::grain_of(*e)));
+    }
     for (const std::uint32_t* e = lists_.begin(i); e != lists_.end(i); ++e) {
         const std::uint32_t back = shift_codes<D> - 1 - NeighbourLists::shift_of(*e);
         lists_.remove(NeighbourLists::grain_of(*e), NeighbourLists::entry_of(i, back));

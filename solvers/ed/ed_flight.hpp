@@ -79,19 +79,21 @@ inline double first_entry_quadratic(double h0, double w, double alpha) {
 // Earliest grain–grain contact for linear relative motion, ℓ(τ) = ℓ₀ + u τ:
 // f = u² τ² + 2 b τ + c, b = ℓ₀·u, c = ℓ₀² − σ². Returns a τ < tmax, or `never` when there is
 // none before tmax; the test c > −2 b tmax discards, without a square root, contacts that cannot
-// come before tmax (the root is at least c/(−2b)).
+// come before tmax (the root is at least c/(−2b)). Most pairs of a prediction fail one of the
+// two first tests (half of them recede), unpredictably: both are evaluated and joined without a
+// branch, leaving one branch that is mostly not taken (a mispredicted branch costs more than the
+// few products saved).
 template <int D>
 inline double first_contact_linear(const Vec<D>& l0, const Vec<D>& u, double sigma, double tmax) {
     const double b = l0.dot(u);
-    if (!(b < 0.0)) {
-        return never; // receding, or at rest with respect to each other
-    }
     const double c = l0.squaredNorm() - sigma * sigma;
+    // Receding (or at rest with respect to each other), or beyond tmax; b < 0 and c ≤ 0 (an
+    // overlap while approaching) passes.
+    if (!(static_cast<int>(b < 0.0) & static_cast<int>(c <= -2.0 * b * tmax))) {
+        return never;
+    }
     if (c <= 0.0) {
         return 0.0;
-    }
-    if (c > -2.0 * b * tmax) {
-        return never;
     }
     const double u2 = u.squaredNorm();
     const double disc = b * b - u2 * c;
