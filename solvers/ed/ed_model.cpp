@@ -164,8 +164,13 @@ EdModel<D> make_ed_model(const Scene<D>& scene) {
                                                         : std::numeric_limits<std::uint64_t>::max();
     }
     model.frame_collisions = static_cast<std::size_t>(scene.ed.frame_collisions);
-    model.renumber_interval = static_cast<std::uint64_t>(scene.ed.renumber_every) *
-                              static_cast<std::uint64_t>(scene.grain_count());
+    // Events between renumberings: renumber_every × n, saturated (2⁴⁰ × 2²⁷ overflows).
+    const auto every = static_cast<std::uint64_t>(scene.ed.renumber_every);
+    const auto grains = static_cast<std::uint64_t>(scene.grain_count());
+    model.renumber_interval =
+        grains > 0 && every > std::numeric_limits<std::uint64_t>::max() / grains
+            ? std::numeric_limits<std::uint64_t>::max()
+            : every * grains;
     return model;
 }
 
