@@ -1,4 +1,5 @@
 #include "core/contact_components.hpp"
+#include "tests/support/contact_keys.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -12,11 +13,9 @@
 
 using namespace grains;
 
-namespace {
+using grains::test::key;
 
-ContactKey key(std::uint32_t i, std::uint32_t j, std::array<std::int32_t, 3> image = {}) {
-    return ContactKey{i, j, image};
-}
+namespace {
 
 std::vector<std::uint32_t> listing(std::span<const std::uint32_t> s) {
     return std::vector<std::uint32_t>(s.begin(), s.end());

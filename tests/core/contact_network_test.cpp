@@ -1,5 +1,6 @@
 #include "core/boundary.hpp"
 #include "core/contact_network.hpp"
+#include "tests/support/contact_keys.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -17,11 +18,9 @@
 
 using namespace grains;
 
-namespace {
+using grains::test::key;
 
-ContactKey key(std::uint32_t i, std::uint32_t j, std::array<std::int32_t, 3> image = {}) {
-    return ContactKey{i, j, image};
-}
+namespace {
 
 // The neighbour search's candidate types, field for field (core/neighbour_search.hpp).
 struct Pair {

@@ -1,4 +1,5 @@
 #include "core/packing_measures.hpp"
+#include "tests/support/contact_keys.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -12,11 +13,9 @@
 
 using namespace grains;
 
-namespace {
+using grains::test::key;
 
-ContactKey key(std::uint32_t i, std::uint32_t j, std::array<std::int32_t, 3> image = {}) {
-    return ContactKey{i, j, image};
-}
+namespace {
 
 // A periodic L × L triangular lattice in oblique coordinates (a, b): site a + L b touches its
 // six neighbours (±1, 0), (0, ±1), ±(−1, 1). Each of the 3 L² bonds is one key, with the image of

@@ -1,4 +1,6 @@
 // The grains program as a user meets it: exit codes, one-line errors, check's numbers.
+#include "tests/support/text_file.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -11,6 +13,8 @@
 #include <string>
 #include <sys/wait.h>
 
+using grains::test::read_text;
+
 namespace {
 
 struct Outcome {
@@ -19,13 +23,6 @@ struct Outcome {
     std::string err;
 };
 
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 std::filesystem::path scratch(const std::string& name) {
     const std::filesystem::path dir =
         std::filesystem::temp_directory_path() / ("grains_cli_test_" + std::to_string(getpid()));
@@ -33,15 +30,15 @@ std::filesystem::path scratch(const std::string& name) {
     return dir / name;
 }
 
-Outcome grains(const std::string& arguments) {
+Outcome run_cli(const std::string& arguments) {
     const std::filesystem::path out = scratch("stdout.txt"), err = scratch("stderr.txt");
     const std::string command =
         std::string(GRAINS_CLI) + " " + arguments + " >" + out.string() + " 2>" + err.string();
     const int status = std::system(command.c_str());
     Outcome o;
     o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.out = slurp(out);
-    o.err = slurp(err);
+    o.out = read_text(out);
+    o.err = read_text(err);
     return o;
 }
 
@@ -55,7 +52,7 @@ const std::filesystem::path design_example =
     std::filesystem::path(GRAINS_SOURCE_DIR) / "problems/scenes/design_example.toml";
 
 std::string with(const std::string& from, const std::string& to) {
-    std::string text = slurp(design_example);
+    std::string text = read_text(design_example);
     const std::size_t at = text.find(from);
     REQUIRE(at != std::string::npos);
     return text.replace(at, from.size(), to);
@@ -83,7 +80,7 @@ int lines(const std::string& s) {
 
 TEST_CASE("grains check prints ζ and τ_c of PHYSICS.md §1 for the DESIGN.md example",
           "[problems][cli]") {
-    const Outcome o = grains("check " + design_example.string());
+    const Outcome o = run_cli("check " + design_example.string());
     INFO(o.out << o.err);
     REQUIRE(o.code == 0);
     // Equal disks of diameter 1 and density 1: m = π/4. e_N = 0.5, K_N = 1e5.
@@ -118,7 +115,7 @@ TEST_CASE("bad scene files exit 1 with one line naming file:line:column and the 
     for (const Case& c : cases) {
         const std::filesystem::path scene = write_scene(c.name + ".toml", c.text);
         for (const char* command : {"check ", "run --method free "}) {
-            const Outcome o = grains(std::string(command) + scene.string());
+            const Outcome o = run_cli(std::string(command) + scene.string());
             INFO(c.name << ": " << o.err);
             CHECK(o.code == 1);
             CHECK(lines(o.err) == 1);
@@ -128,29 +125,29 @@ TEST_CASE("bad scene files exit 1 with one line naming file:line:column and the 
 }
 
 TEST_CASE("override errors exit 1 naming the override", "[problems][cli]") {
-    const Outcome o = grains("check " + design_example.string() + " --set law.kn=-1");
+    const Outcome o = run_cli("check " + design_example.string() + " --set law.kn=-1");
     CHECK(o.code == 1);
     CHECK(o.err == "--set law.kn=-1: [law] kn = -1: must be > 0\n");
 }
 
 TEST_CASE("command-line mistakes exit 1", "[problems][cli]") {
-    CHECK(grains("").code == 1);
-    CHECK(grains("frobnicate").code == 1);
-    CHECK(grains("run " + design_example.string()).code == 1); // no --method
-    const Outcome unknown = grains("run " + design_example.string() + " --method nope");
+    CHECK(run_cli("").code == 1);
+    CHECK(run_cli("frobnicate").code == 1);
+    CHECK(run_cli("run " + design_example.string()).code == 1); // no --method
+    const Outcome unknown = run_cli("run " + design_example.string() + " --method nope");
     CHECK(unknown.code == 1);
     CHECK(unknown.err.find("unknown method 'nope' (available: free") != std::string::npos);
-    const Outcome missing = grains("check /nonexistent.toml");
+    const Outcome missing = run_cli("check /nonexistent.toml");
     CHECK(missing.code == 1);
     CHECK(missing.err == "/nonexistent.toml: cannot open the scene file\n");
-    CHECK(grains("--version").code == 0);
-    CHECK(grains("--help").code == 0);
+    CHECK(run_cli("--version").code == 0);
+    CHECK(run_cli("--help").code == 0);
 }
 
 TEST_CASE("grains run writes its HDF5 file and XDMF sidecar", "[problems][cli]") {
     const std::filesystem::path out = scratch("design.h5");
     const Outcome o =
-        grains("run " + design_example.string() + " --method free --quiet --out " + out.string());
+        run_cli("run " + design_example.string() + " --method free --quiet --out " + out.string());
     INFO(o.out << o.err);
     CHECK(o.code == 0);
     CHECK(std::filesystem::exists(out));
@@ -159,8 +156,8 @@ TEST_CASE("grains run writes its HDF5 file and XDMF sidecar", "[problems][cli]")
 }
 
 TEST_CASE("an output that cannot be written is a run failure, exit 2", "[problems][cli]") {
-    const Outcome o = grains("run " + design_example.string() +
-                             " --method free --quiet --out /nonexistent/dir/run.h5");
+    const Outcome o = run_cli("run " + design_example.string() +
+                              " --method free --quiet --out /nonexistent/dir/run.h5");
     CHECK(o.code == 2);
     CHECK(lines(o.err) == 1);
     CHECK(o.err.find("/nonexistent/dir/run.h5") != std::string::npos);
@@ -168,7 +165,7 @@ TEST_CASE("an output that cannot be written is a run failure, exit 2", "[problem
 
 TEST_CASE("grains demo runs every method on the built-in scene", "[problems][cli]") {
     const std::filesystem::path dir = scratch("demo");
-    const Outcome o = grains("demo --quiet --out " + dir.string());
+    const Outcome o = run_cli("demo --quiet --out " + dir.string());
     INFO(o.out << o.err);
     CHECK(o.code == 0);
     CHECK(std::filesystem::exists(dir / "demo-free.h5"));

@@ -5,6 +5,7 @@
 #include "problems/report/report_document.hpp"
 #include "problems/validation/test_suites.hpp"
 #include "solvers/registry.hpp"
+#include "tests/support/text_file.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -12,23 +13,18 @@
 #include <sstream>
 #include <unistd.h>
 
+using grains::test::read_text;
+
 namespace {
 
 using namespace grains;
 
-std::filesystem::path scratch(const std::string& name) {
+std::filesystem::path fresh_directory(const std::string& name) {
     const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                       ("grains_compare_" + std::to_string(getpid())) / name;
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     return dir;
-}
-
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 } // namespace
@@ -45,7 +41,7 @@ TEST_CASE("base64 follows RFC 4648's test vectors", "[problems][compare]") {
 
 TEST_CASE("a report renders to Markdown and to escaped, self-contained HTML",
           "[problems][compare]") {
-    const std::filesystem::path dir = scratch("document");
+    const std::filesystem::path dir = fresh_directory("document");
     {
         std::ofstream png(dir / "a.png", std::ios::binary);
         png << "PNGDATA";
@@ -126,7 +122,7 @@ TEST_CASE("ed says why it cannot run a grain resting on a plane, and runs it wit
 
 TEST_CASE("grains compare: the head-on collision with md, cd and ed, and a method that cannot run",
           "[problems][compare]") {
-    const std::filesystem::path dir = scratch("head_on");
+    const std::filesystem::path dir = fresh_directory("head_on");
     CompareCommand command;
     command.scene = std::filesystem::path(GRAINS_SOURCE_DIR) / "validation/cross/head_on_2d.toml";
     command.methods = {"md", "cd", "ed"};
@@ -145,20 +141,20 @@ TEST_CASE("grains compare: the head-on collision with md, cd and ed, and a metho
         CHECK(r.velocities[1][0] == Approx(0.5).epsilon(1e-3));
         CHECK(std::abs(r.momentum[0]) < 1e-12);
     }
-    const std::string md = slurp(dir / "report.md");
+    const std::string md = read_text(dir / "report.md");
     CHECK(md.find("## Differences to ed") != std::string::npos);
     CHECK(md.find("velocity of grain 1 (final)") != std::string::npos);
     CHECK(md.find("ζ") != std::string::npos);
-    CHECK(slurp(dir / "report.html").find("<table>") != std::string::npos);
+    CHECK(read_text(dir / "report.html").find("<table>") != std::string::npos);
 
     // The incline: ed is listed with its reason, md and cd run.
-    const std::filesystem::path incline = scratch("incline");
+    const std::filesystem::path incline = fresh_directory("incline");
     command.scene = std::filesystem::path(GRAINS_SOURCE_DIR) / "validation/cross/incline_2d.toml";
     command.directory = incline;
     command.reference.clear();
     command.overrides = {"duration=0.2"};
     REQUIRE(compare_command(command, out) == 0);
-    const std::string report = slurp(incline / "report.md");
+    const std::string report = read_text(incline / "report.md");
     CHECK(report.find("| ed |") != std::string::npos);
     CHECK(report.find("cannot run: ed:") != std::string::npos);
     CHECK_FALSE(std::filesystem::exists(incline / "incline_2d-ed.h5"));

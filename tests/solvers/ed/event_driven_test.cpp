@@ -9,6 +9,7 @@
 #include "problems/gas/granular_gas.hpp"
 #include "solvers/ed/event_driven.hpp"
 #include "solvers/registry.hpp"
+#include "tests/support/unwrapped.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -18,6 +19,8 @@
 #include <unistd.h>
 
 using namespace grains;
+
+using grains::test::unwrapped;
 
 namespace {
 
@@ -35,17 +38,6 @@ void periodic_box(Scene<D>& s, double lower, double upper) {
     s.box.lower = Vec<D>::Constant(lower);
     s.box.upper = Vec<D>::Constant(upper);
     s.box.periodic.fill(true);
-}
-
-template <int D>
-Vec<D> unwrapped(const Scene<D>& s, const State<D>& st, std::size_t i) {
-    Vec<D> x = st.position[i];
-    for (int a = 0; a < D; ++a) {
-        if (s.box.defined && s.box.periodic[a]) {
-            x[a] += st.image[i][a] * (s.box.upper[a] - s.box.lower[a]);
-        }
-    }
-    return x;
 }
 
 template <int D>

@@ -3,6 +3,7 @@
 #include "core/run_reader.hpp"
 #include "core/scene_reader.hpp"
 #include "solvers/free/free_flight.hpp"
+#include "tests/support/unwrapped.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -11,6 +12,8 @@
 #include <unistd.h>
 
 using namespace grains;
+
+using grains::test::unwrapped;
 
 namespace {
 
@@ -45,18 +48,6 @@ Scene<D> random_scene(std::uint64_t seed, bool periodic) {
         add_grain<D>(s, x, v, 0.1 + 0.05 * (u(rng) + 1), 1.0, w);
     }
     return s;
-}
-
-// Unwrapped position x + n ⊙ L.
-template <int D>
-Vec<D> unwrapped(const Scene<D>& s, const State<D>& st, std::size_t i) {
-    Vec<D> x = st.position[i];
-    if (s.box.defined) {
-        for (int a = 0; a < D; ++a) {
-            x[a] += st.image[i][a] * (s.box.upper[a] - s.box.lower[a]);
-        }
-    }
-    return x;
 }
 
 template <int D>

@@ -30,7 +30,7 @@ double duration_of(double m_star, double kn, double e) {
 // overlap h, linear between two steps, crosses 0; e_N is the ratio of the relative normal
 // velocities after and before.
 template <int D>
-struct Impact {
+struct LinearImpact {
     double timestep = 0.0;
     double reduced_mass = 0.0;
     double start = 0.0;
@@ -43,9 +43,9 @@ struct Impact {
 
 // Impact of grain 0 on body 1: grain 1, or wall 0 when the scene has one grain.
 template <int D>
-Impact<D> measure_impact(const Scene<D>& scene) {
+LinearImpact<D> measure_impact(const Scene<D>& scene) {
     const bool wall = scene.grain_count() == 1;
-    Impact<D> r;
+    LinearImpact<D> r;
     const double m0 = scene.grains.mass[0];
     r.reduced_mass = wall ? m0 : m0 * scene.grains.mass[1] / (m0 + scene.grains.mass[1]);
     MolecularDynamics<D> md(scene);
@@ -132,7 +132,7 @@ std::string restitution_override(double e) {
 // τ_c/Δt = 50 the measured errors are below 0.25 % (validation/md/collision/README.md).
 template <int D>
 void check_closed_forms(const Scene<D>& scene) {
-    const Impact<D> r = measure_impact(scene);
+    const LinearImpact<D> r = measure_impact(scene);
     const double e = scene.law.restitution;
     const double tau = duration_of(r.reduced_mass, scene.law.kn, e);
     INFO("e_N = " << e << ", measured " << r.restitution << "; τ_c = " << tau << ", measured "
@@ -191,7 +191,7 @@ TEST_CASE("md collision: unequal grains, the pair's reduced mass", "[solvers][md
 // balance the moment of the pair of forces exactly).
 template <int D>
 void check_oblique(const Scene<D>& scene) {
-    const Impact<D> r = measure_impact(scene);
+    const LinearImpact<D> r = measure_impact(scene);
     const State<D>& a = r.before;
     const State<D>& b = r.after;
     const double m0 = scene.grains.mass[0], m1 = scene.grains.mass[1];
@@ -244,8 +244,8 @@ TEST_CASE("md collision: oblique sliding impact of unequal grains, lever arms",
 TEST_CASE("md collision: the e_N error is second order in the time step at tau_c/50",
           "[solvers][md][validation]") {
     auto ratio = [&]<int D>(const std::string& file) {
-        const Impact<D> coarse = measure_impact(load<D>(file, {"md.timestep_fraction=0.02"}));
-        const Impact<D> fine = measure_impact(load<D>(file, {"md.timestep_fraction=0.01"}));
+        const LinearImpact<D> coarse = measure_impact(load<D>(file, {"md.timestep_fraction=0.02"}));
+        const LinearImpact<D> fine = measure_impact(load<D>(file, {"md.timestep_fraction=0.01"}));
         const double e = 0.5;
         const double coarse_error = coarse.restitution - e, fine_error = fine.restitution - e;
         INFO(file << ": e_N error " << coarse_error / e << " at τ_c/50, " << fine_error / e
@@ -279,7 +279,7 @@ TEST_CASE("md collision: e_N within 0.5 % whatever the phase of the contact star
         char position[96];
         std::snprintf(position, sizeof position, "grain.1.position=[%.17g, 0.0]",
                       0.5 + 100.0 * dt + dt * k / 16.0);
-        const Impact<2> r = measure_impact(load<2>(
+        const LinearImpact<2> r = measure_impact(load<2>(
             "collision/equal_2d.toml", {timestep, "grain.0.position=[-0.5, 0.0]", position}));
         worst = std::max(worst, relative_error(r.restitution, 0.5));
     }
@@ -304,7 +304,7 @@ TEST_CASE("md collision: e_N error over the phases of the contact start (long)",
             std::snprintf(timestep, sizeof timestep, "md.timestep=%.17g", dt);
             std::snprintf(position, sizeof position, "grain.1.position=[%.17g, 0.0]",
                           0.5 + 100.0 * dt + dt * p / 64.0);
-            const Impact<2> r = measure_impact(
+            const LinearImpact<2> r = measure_impact(
                 load<2>("collision/equal_2d.toml", {timestep, restitution_override(e),
                                                     "grain.0.position=[-0.5, 0.0]", position}));
             lo = std::min(lo, r.restitution / e - 1.0);
