@@ -64,6 +64,15 @@ struct BodyProblem {
     }
     Vec<D> free_velocity(std::uint32_t c) const { return free[c]; }
     Vec<D> gain(std::uint32_t c) const { return scale[c].cwiseInverse(); }
+    // The size (1-norms) of the terms of velocity(c), whose difference U_c is: what its
+    // round-off is relative to (solver.hpp).
+    double roundoff(std::uint32_t c) const {
+        const std::uint32_t a = i[c], b = j[c];
+        auto l1 = [](const Vec<D>& x) { return x.cwiseAbs().sum(); };
+        double size = l1(v[a]) + l1(cross(w[a], arm_i[c]));
+        size += b == no_body ? l1(wall_velocity[c]) : l1(v[b]) + l1(cross(w[b], arm_j[c]));
+        return scale[c].maxCoeff() * (size + l1(restitution_term[c]));
+    }
 
     void apply(std::uint32_t c, const Vec<D>& dr) {
         const Vec<D> P = frame[c].transpose() * dr;

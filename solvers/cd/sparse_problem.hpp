@@ -33,6 +33,7 @@ class SparseProblem {
     void apply(std::uint32_t c, const Vec<D>& dr) { state_[c] += dr; }
     Vec<D> free_velocity(std::uint32_t c) const { return Eigen::Map<const Vec<D>>(&q_[D * c]); }
     Vec<D> gain(std::uint32_t) const { return Vec<D>::Ones(); }
+    double roundoff(std::uint32_t) const { return 0.0; } // W r + q: relative rule (solver.hpp)
     void reset(std::span<const std::uint32_t> contacts) {
         for (const std::uint32_t c : contacts) {
             state_[c].setZero();
