@@ -1,27 +1,41 @@
 #pragma once
-// Accelerated projected gradient (APGD) on the cone complementarity relaxation of the frictional
-// contact problem (Mazhar, Heyn, Negrut, Tasora, ACM Trans. Graph. 34(3) 2015, "Using Nesterov's
-// method to accelerate multibody dynamics with friction and contact", Algorithm 2; Nesterov 1983):
+// Accelerated projected gradient (APGD) for the frictional contact problem, on its cone
+// complementarity form (Mazhar, Heyn, Negrut & Tasora, ACM Trans. Graph. 34(3) 2015, Algorithm 2;
+// Nesterov 1983), inside a fixed point on the de Saxcé term (de Saxcé & Feng 1998; Acary,
+// Cadoux, Lemaréchal & Malick, CMAME 200 (2011)). docs/theory/cd.md derives and discusses it.
 //
-//     min ½ rᵀ W r + q̄ᵀ r   over r ∈ K = Π_c K_μc,
+// Symmetric form (solver.hpp): v = W r + q̄, W symmetric positive semidefinite, v = U ∘ (1 + e).
+// Coulomb's law in de Saxcé's form is K ∋ r ⊥ v + σ(v) e_N ∈ K*, σ_c(v) = μ_c ‖v_T,c‖: for a
+// frozen σ it is the optimality condition of the convex problem
 //
-// with W symmetric positive semidefinite (the symmetric form v = W r + q̄ of the problem, see
-// solver.hpp: v = U ∘ (1 + e)). Its optimality conditions are the Coulomb law with û replaced by
-// v (Anitescu's relaxation: no μ‖v_T‖ term), so its solutions separate a little when they slide;
-// what counts, as for nsgs, is the Coulomb natural-map residual of the true law (solver.hpp).
-// With `coulomb_correction` (the default), the de Saxcé term μ‖v_T‖ e_N at y is added to the
-// gradient and frozen for the iteration: the projected step then is the natural-map fixed point
-// of the Coulomb law itself (de Saxcé & Feng 1998; the successive convex approximations of
-// Acary, Cadoux, Lemaréchal & Malick 2011 with one inner iteration), accelerated. It has no
-// convergence proof: it solves some FCLib problems to 10⁻⁸ and stalls on others between 10⁻⁶
-// and 4·10⁻³ (docs/performance.md); without it apgd is the plain CCP relaxation.
+//     QP(σ):  min f_σ(r) = ½ rᵀ W r + (q̄ + σ e_N)ᵀ r   over r ∈ K = Π_c K_μc,
 //
-// Iteration (matrix-free: a product W r is a pass over the contacts through the problem):
-//     g = W y + q̄;  r⁺ = P_K(y − g/L);  while f(r⁺) > f(y) + g·(r⁺ − y) + L/2‖r⁺ − y‖²: L ← 2L
+// and Coulomb's law is the fixed point σ = σ(v(r*(σ))). APGD minimises QP(σ) (matrix-free: a
+// product W r is one pass over the contacts through the problem):
+//
+//     g = v_y + σ e_N;  r⁺ = P_K(y − g/L);  while (r⁺ − y)·W(r⁺ − y) > L ‖r⁺ − y‖²: L ← 2L
 //     θ⁺ = (−θ² + θ√(θ² + 4))/2,  β = θ(1 − θ)/(θ² + θ⁺),  y = r⁺ + β (r⁺ − r)
-//     restart (y = r⁺, θ⁺ = 1) when g·(r⁺ − r) > 0 (O'Donoghue & Candès 2015);  L ← 0.9 L
-// L starts from a local Lipschitz estimate ‖W(r₀ − r₁)‖/‖r₀ − r₁‖. The iterate with the smallest
-// Coulomb residual is returned.
+//     restart (y = r⁺, θ⁺ = 1) when (y − r⁺)·(r⁺ − r) > 0 (O'Donoghue & Candès 2015);  L ← 0.9 L
+//
+// The step test is the sufficient decrease f_σ(r⁺) ≤ f_σ(y) + g·(r⁺ − y) + L/2 ‖r⁺ − y‖² written
+// for a quadratic: f_σ(y + d) − f_σ(y) − g·d = ½ dᵀ W d exactly, and W d = v(r⁺) − v(y). In this
+// form σ drops out, and it is free of the cancellation of comparing two values of f that agree
+// to 16 digits near the solution. Velocities are linear in r, so v_y = v⁺ + β (v⁺ − v): one
+// product per iteration, plus one per doubling of L.
+//
+// σ is frozen during the iterations and refreshed from the current iterate r⁺ when the natural
+// map of QP(σ), ε_σ = r⁺ − P_K(r⁺ − (v⁺ + σ e_N)), is no larger than the change the refresh
+// would make, ‖σ(v⁺) − σ‖ (an inexact fixed point: solving QP(σ) further would not bring the
+// Coulomb residual down, since ‖ε_Coulomb‖ ≤ ‖ε_σ‖ + ‖σ(v⁺) − σ‖ ≤ 2 ‖σ(v⁺) − σ‖ there, P_K being
+// non-expansive). The momentum is kept across a refresh: σ changes by a small amount when it is
+// refreshed, and restarting the acceleration at each refresh slows the settled piles of
+// validation/cd down by more than 3× (docs/theory/cd.md). Without `coulomb_correction`, σ = 0
+// throughout: plain APGD on the convex relaxation (Anitescu's), whose solutions separate a
+// little where they slide.
+//
+// Stops when the Coulomb natural-map residual of r⁺ (the true law, solver.hpp's rule) meets the
+// tolerance, checked every `residual_interval` iterations; the iterate with the smallest one is
+// returned. L starts from a local estimate ‖W(r₁ − r₀)‖/‖r₁ − r₀‖.
 #include "solvers/cd/solver.hpp"
 
 #include <algorithm>
@@ -32,7 +46,8 @@ namespace grains::cd {
 
 template <int D>
 struct ApgdWorkspace {
-    std::vector<Vec<D>> y, g, previous, trial, v, best;
+    std::vector<Vec<D>> y, v_y, previous, v_previous, trial, v_trial, best;
+    std::vector<double> sigma;
 };
 
 namespace detail {
@@ -50,34 +65,35 @@ void symmetric_product(Problem& p, std::span<const std::uint32_t> contacts,
     }
 }
 
-// The normalised Coulomb residual of x, with v = W x + q̄ its symmetric-form velocity.
+// The measures of an iterate x with v = W x + q̄, for a frozen de Saxcé term σ.
+struct ApgdMeasures {
+    Residual coulomb;   // of the Coulomb natural map (solver.hpp's rule)
+    double inner = 0.0; // ‖ε_σ‖, the natural map of QP(σ)
+    double drift = 0.0; // ‖σ(v) − σ‖
+};
+
 template <int D, class Problem>
-double residual_of(const Problem& p, std::span<const std::uint32_t> contacts,
-                   const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& v) {
-    double e2 = 0.0, q2 = 0.0, r2 = 0.0, u2 = 0.0;
+ApgdMeasures measure(const Problem& p, std::span<const std::uint32_t> contacts,
+                     const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& v,
+                     const std::vector<double>& sigma, bool correction) {
+    double e2 = 0.0, q2 = 0.0, r2 = 0.0, u2 = 0.0, f2 = 0.0, inner2 = 0.0, drift2 = 0.0;
     for (std::size_t k = 0; k < contacts.size(); ++k) {
         const std::uint32_t c = contacts[k];
+        const double mu = p.friction(c);
         const Vec<D> u = v[k].cwiseQuotient(p.gain(c));
-        e2 += natural_map_residual2<D>(x[k], u, p.friction(c));
+        e2 += natural_map_residual2<D>(x[k], u, mu);
         q2 += p.free_velocity(c).squaredNorm();
         r2 += x[k].squaredNorm();
         u2 += u.squaredNorm();
+        const double f = p.roundoff(c);
+        f2 += f * f;
+        Vec<D> g = v[k];
+        g[0] += sigma[k];
+        inner2 += (x[k] - project_on_cone<D>(Vec<D>(x[k] - g), mu)).squaredNorm();
+        const double s = correction ? mu * v[k].template tail<D - 1>().norm() : 0.0;
+        drift2 += (s - sigma[k]) * (s - sigma[k]);
     }
-    const double scale = std::sqrt(std::max({q2, r2, u2}));
-    return scale > 0.0 ? std::sqrt(e2) / scale : 0.0;
-}
-
-template <int D, class Problem>
-double objective(const Problem& p, std::span<const std::uint32_t> contacts,
-                 const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& v) {
-    // f = ½ xᵀ W x + q̄ᵀ x = ½ x · (v + q̄) with v = W x + q̄.
-    double f = 0.0;
-    for (std::size_t k = 0; k < contacts.size(); ++k) {
-        const std::uint32_t c = contacts[k];
-        const Vec<D> q_bar = p.free_velocity(c).cwiseProduct(p.gain(c));
-        f += 0.5 * x[k].dot(v[k] + q_bar);
-    }
-    return f;
+    return {Residual(e2, q2, r2, u2, f2), std::sqrt(inner2), std::sqrt(drift2)};
 }
 
 } // namespace detail
@@ -91,102 +107,102 @@ SolverStats apgd(Problem& p, std::span<const std::uint32_t> contacts, std::span<
         stats.converged = true;
         return stats;
     }
-    for (auto* a : {&w.y, &w.g, &w.previous, &w.trial, &w.v, &w.best}) {
+    for (auto* a : {&w.y, &w.v_y, &w.previous, &w.v_previous, &w.trial, &w.v_trial, &w.best}) {
         a->resize(m);
     }
-    auto project = [&](std::vector<Vec<D>>& x) {
+    w.sigma.resize(m);
+    const bool correction = settings.coulomb_correction;
+    auto refresh_sigma = [&](const std::vector<Vec<D>>& v) {
         for (std::size_t k = 0; k < m; ++k) {
-            x[k] = project_on_cone<D>(x[k], p.friction(contacts[k]));
-        }
-    };
-    auto store = [&](const std::vector<Vec<D>>& x) {
-        p.reset(contacts);
-        for (std::size_t k = 0; k < m; ++k) {
-            r[contacts[k]] = x[k];
-            p.apply(contacts[k], x[k]);
+            w.sigma[k] =
+                correction ? p.friction(contacts[k]) * v[k].template tail<D - 1>().norm() : 0.0;
         }
     };
     for (std::size_t k = 0; k < m; ++k) {
         w.previous[k] = project_on_cone<D>(r[contacts[k]], p.friction(contacts[k]));
     }
     // Lipschitz estimate from two nearby points.
-    w.y = w.previous;
     for (std::size_t k = 0; k < m; ++k) {
         w.trial[k] = w.previous[k] + Vec<D>::Constant(1e-3 * (1.0 + w.previous[k].norm()));
     }
-    detail::symmetric_product<D>(p, contacts, w.previous, w.g);
-    detail::symmetric_product<D>(p, contacts, w.trial, w.v);
+    detail::symmetric_product<D>(p, contacts, w.previous, w.v_previous);
+    detail::symmetric_product<D>(p, contacts, w.trial, w.v_trial);
+    stats.contact_updates += 2 * m;
     double num = 0.0, den = 0.0;
     for (std::size_t k = 0; k < m; ++k) {
-        num += (w.v[k] - w.g[k]).squaredNorm();
+        num += (w.v_trial[k] - w.v_previous[k]).squaredNorm();
         den += (w.trial[k] - w.previous[k]).squaredNorm();
     }
     double L = std::max(std::sqrt(num / den), 1e-300);
-    double theta = 1.0;
-    double best = std::numeric_limits<double>::infinity();
+    refresh_sigma(w.v_previous);
+    w.y = w.previous;
+    w.v_y = w.v_previous;
     w.best = w.previous;
-    for (int it = 1; it <= settings.max_iterations; ++it) {
-        detail::symmetric_product<D>(p, contacts, w.y, w.g); // gradient at y
-        const double f_y = detail::objective<D>(p, contacts, w.y, w.g);
-        // The de Saxcé term μ‖v_T‖ e_N at y, frozen for this iteration: the step then aims at
-        // the Coulomb law itself rather than at its convex relaxation.
-        if (settings.coulomb_correction) {
-            for (std::size_t k = 0; k < m; ++k) {
-                const double s = p.friction(contacts[k]) * w.g[k].template tail<D - 1>().norm();
-                w.g[k][0] += s;
-            }
-        }
-        double f_trial = 0.0;
+    // The bodies are in the state of the last product, that of the iterate measured (roundoff).
+    Residual best =
+        detail::measure<D>(p, contacts, w.previous, w.v_previous, w.sigma, correction).coulomb;
+    double theta = 1.0;
+    for (int it = 1; it <= settings.max_iterations && !best.met(settings.tolerance); ++it) {
         for (int backtrack = 0; backtrack < 60; ++backtrack) {
             for (std::size_t k = 0; k < m; ++k) {
-                w.trial[k] = w.y[k] - w.g[k] / L;
+                Vec<D> g = w.v_y[k];
+                g[0] += w.sigma[k];
+                w.trial[k] = project_on_cone<D>(Vec<D>(w.y[k] - g / L), p.friction(contacts[k]));
             }
-            project(w.trial);
-            detail::symmetric_product<D>(p, contacts, w.trial, w.v);
-            f_trial = detail::objective<D>(p, contacts, w.trial, w.v);
-            double bound = f_y;
+            detail::symmetric_product<D>(p, contacts, w.trial, w.v_trial);
+            stats.contact_updates += m;
+            double curvature = 0.0, step2 = 0.0; // dᵀ W d and ‖d‖², d = r⁺ − y
             for (std::size_t k = 0; k < m; ++k) {
                 const Vec<D> d = w.trial[k] - w.y[k];
-                bound += w.g[k].dot(d) + 0.5 * L * d.squaredNorm();
+                curvature += d.dot(w.v_trial[k] - w.v_y[k]);
+                step2 += d.squaredNorm();
             }
-            if (f_trial <= bound + 1e-15 * std::abs(bound)) {
+            if (curvature <= L * step2) {
                 break;
             }
             L *= 2.0;
         }
-        stats.contact_updates += 2 * m;
         const double theta_next = 0.5 * (-theta * theta + theta * std::sqrt(theta * theta + 4.0));
         const double beta = theta * (1.0 - theta) / (theta * theta + theta_next);
         double restart = 0.0;
         for (std::size_t k = 0; k < m; ++k) {
-            restart += w.g[k].dot(w.trial[k] - w.previous[k]);
+            restart += (w.y[k] - w.trial[k]).dot(w.trial[k] - w.previous[k]);
         }
-        for (std::size_t k = 0; k < m; ++k) {
-            w.y[k] = w.trial[k] + beta * (w.trial[k] - w.previous[k]);
-        }
-        theta = theta_next;
         if (restart > 0.0) {
             w.y = w.trial;
+            w.v_y = w.v_trial;
             theta = 1.0;
+        } else {
+            for (std::size_t k = 0; k < m; ++k) {
+                w.y[k] = w.trial[k] + beta * (w.trial[k] - w.previous[k]);
+                w.v_y[k] = w.v_trial[k] + beta * (w.v_trial[k] - w.v_previous[k]);
+            }
+            theta = theta_next;
         }
-        w.previous = w.trial;
+        std::swap(w.previous, w.trial);
+        std::swap(w.v_previous, w.v_trial);
         L *= 0.9;
         stats.iterations = it;
         if (it % settings.residual_interval == 0 || it == settings.max_iterations) {
-            const double e = detail::residual_of<D>(p, contacts, w.trial, w.v);
-            monitor(it, e);
-            if (e < best) {
-                best = e;
-                w.best = w.trial;
+            const detail::ApgdMeasures e =
+                detail::measure<D>(p, contacts, w.previous, w.v_previous, w.sigma, correction);
+            monitor(it, e.coulomb.normalised);
+            if (e.coulomb.normalised < best.normalised || e.coulomb.met(settings.tolerance)) {
+                best = e.coulomb;
+                w.best = w.previous;
             }
-            if (e <= settings.tolerance) {
-                break;
+            if (e.inner <= e.drift) {
+                refresh_sigma(w.v_previous);
             }
         }
     }
-    store(w.best);
-    stats.residual = best;
-    stats.converged = best <= settings.tolerance;
+    p.reset(contacts);
+    for (std::size_t k = 0; k < m; ++k) {
+        r[contacts[k]] = w.best[k];
+        p.apply(contacts[k], w.best[k]);
+    }
+    stats.residual = best.normalised;
+    stats.converged = best.met(settings.tolerance);
     return stats;
 }
 

@@ -96,11 +96,8 @@ TEST_CASE("cd pile 2D: on a frictional step after 10 steps nsgs reaches 1e-8",
     CHECK(o.energy_rises == 0);
 }
 
-// Known limitation (README): from the same warm start apgd stalls near 8e-7 on the frictional
-// step (its Coulomb correction is a heuristic without convergence proof). Passes while it does,
-// fails once apgd reaches the tolerance: then drop the tag.
 TEST_CASE("cd pile 2D: on a frictional step after 10 steps apgd reaches 1e-8",
-          "[.][long][!shouldfail][solvers][cd][validation][pile]") {
+          "[.][long][solvers][cd][validation][pile]") {
     const Outcome o = compare<2>({"law.friction=0.3", "cd.max_iterations=50000"}, 10);
     CHECK(o.apgd.converged);
 }
@@ -111,9 +108,41 @@ TEST_CASE("cd pile 2D: on a frictionless step from r = 0 nsgs reaches 1e-8",
     CHECK(o.nsgs.converged);
 }
 
-// Known limitation (README): from r = 0 apgd needs more than 5·10⁴ iterations (1.3e-8 there).
 TEST_CASE("cd pile 2D: on a frictionless step from r = 0 apgd reaches 1e-8",
-          "[.][long][!shouldfail][solvers][cd][validation][pile]") {
+          "[.][long][solvers][cd][validation][pile]") {
     const Outcome o = compare<2>({"law.friction=0", "cd.max_iterations=50000"}, 0);
     CHECK(o.apgd.converged);
+}
+
+// The first frictional step of the settled pile from r = 0, by apgd alone: nsgs leaves 2.3e-6
+// after 2·10⁴ sweeps there in 2D (README), apgd's fixed point on the de Saxcé term reaches 1e-8
+// (≈ 4·10³ iterations, about 1.4 s: a long test).
+template <int D>
+cd::SolverStats frictional_cold_apgd(int most_iterations) {
+    const Scene<D> scene =
+        load<D>(D == 2 ? "pile/settled_2d.toml" : "pile/settled_3d.toml",
+                {"law.friction=0.3", "cd.max_iterations=" + std::to_string(most_iterations)});
+    ContactDynamics<D> cd(scene);
+    cd.set_solver(cd::SolverKind::apgd);
+    State<D> s = scene.initial;
+    cd.start(s);
+    EnergyWatch<D> watch(scene, cd, s);
+    watch.step();
+    WARN(D << "D, μ = 0.3, from r = 0: apgd " << cd.last_solve().iterations << " iterations to "
+           << cd.last_solve().residual << ", energy rises " << watch.rises());
+    CHECK(watch.rises() == 0);
+    return cd.last_solve();
+}
+
+TEST_CASE("cd pile 2D: on a frictional step from r = 0 apgd reaches 1e-8",
+          "[.][long][solvers][cd][validation][pile]") {
+    CHECK(frictional_cold_apgd<2>(10000).converged);
+}
+
+// Known limitation (README): the 3D pile's first frictional step from r = 0 is out of reach of
+// both solvers (nsgs 1.8e-4 after 3000 sweeps; apgd oscillates between 1e-4 and 1e-3, its
+// fixed point on the de Saxcé term not settling). Passes while apgd does not reach 1e-8.
+TEST_CASE("cd pile 3D: on a frictional step from r = 0 apgd reaches 1e-8",
+          "[.][long][!shouldfail][solvers][cd][validation][pile]") {
+    CHECK(frictional_cold_apgd<3>(10000).converged);
 }
