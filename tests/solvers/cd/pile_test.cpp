@@ -4,12 +4,13 @@
 //
 // Frictionless (μ = 0), the forces of the step problem are unique: the normal part of its
 // Delassus operator W̃ is positive definite (the dumped step of the 2D pile: 1686 contacts,
-// λ_min = 6.6e-3, ‖W̃‖ = 8.7; a frictional pile has fewer contacts than a frictionless one needs
-// to be rigid, so its normals are independent). For a strongly monotone complementarity problem
-// the natural-map residual bounds the error, ‖r − r*‖ ≤ (1 + ‖W̃‖)/λ_min ‖ε‖ (Pang 1986), and both
-// solutions have ‖ε‖ ≤ τ max(‖q̃‖, ‖r‖, ‖U‖) = τ ‖r‖ here, so ‖r_nsgs − r_apgd‖/‖r‖ ≤
-// 2 τ (1 + ‖W̃‖)/λ_min = 3.0e-5 at τ = 1e-8: asserted; measured 2.2e-6. The 3D pile's step
-// (2279 contacts, λ_min = 2.9e-2, ‖W̃‖ = 15.3): 1.2e-5 asserted, 1.2e-6 measured.
+// λ_min = 6.6e-3, ‖W̃‖ = 8.7, of its normal part; a frictional pile has fewer contacts than a
+// frictionless one needs to be rigid, so its normals are independent). For a strongly monotone
+// complementarity problem the natural-map residual bounds the error, ‖r − r*‖ ≤ (1 + ‖W̃‖)/λ_min ‖ε‖
+// (Pang 1986), and both solutions have ‖ε‖ ≤ τ max(‖q̃‖, ‖r‖, ‖U‖) = τ ‖r‖ here, so ‖r_nsgs −
+// r_apgd‖/‖r‖ ≤ 2 τ (1 + ‖W̃‖)/λ_min = 3.0e-5 at τ = 1e-8: asserted; measured 2.2e-6. The 3D pile's
+// step (2364 contacts, λ_min = 2.5e-2, ‖W̃‖ = 15.2): bound 1.27e-5, 1.3e-5 asserted, 5.4e-7
+// measured.
 #include "tests/solvers/cd/cd_validation_support.hpp"
 
 #include <cmath>
@@ -32,19 +33,22 @@ struct Outcome {
     int energy_rises = 0;
 };
 
-// `warm` nsgs steps from the settled state (the energy checked at each), then one more step by
-// each solver from copies of the method and state.
+// `warm` steps by `warm_solver` from the settled state (the energy checked at each), then one
+// more step by each solver from copies of the method and state.
 template <int D>
-Outcome compare(const std::vector<std::string>& overrides, int warm) {
+Outcome compare(const std::vector<std::string>& overrides, int warm,
+                cd::SolverKind warm_solver = cd::SolverKind::nsgs) {
     const Scene<D> scene =
         load<D>(D == 2 ? "pile/settled_2d.toml" : "pile/settled_3d.toml", overrides);
     ContactDynamics<D> cd(scene);
     State<D> s = scene.initial;
     cd.start(s);
     EnergyWatch<D> watch(scene, cd, s);
+    cd.set_solver(warm_solver);
     for (int k = 0; k < warm; ++k) {
         watch.step();
     }
+    cd.set_solver(cd::SolverKind::nsgs);
     ContactDynamics<D> other = cd;
     State<D> t = s;
     other.set_solver(cd::SolverKind::apgd);
@@ -86,7 +90,7 @@ TEST_CASE("cd pile 2D: on a frictionless step nsgs and apgd reach 1e-8 with the 
 
 TEST_CASE("cd pile 3D: on a frictionless step nsgs and apgd reach 1e-8 with the same forces",
           "[solvers][cd][validation][pile]") {
-    check_frictionless<3>(1, 1.2e-5);
+    check_frictionless<3>(1, 1.3e-5);
 }
 
 TEST_CASE("cd pile 2D: on a frictional step after 10 steps nsgs reaches 1e-8",
@@ -116,7 +120,7 @@ TEST_CASE("cd pile 2D: on a frictionless step from r = 0 apgd reaches 1e-8",
 
 // The first frictional step of the settled pile from r = 0, by apgd alone: nsgs leaves 2.3e-6
 // after 2·10⁴ sweeps there in 2D (README), apgd's fixed point on the de Saxcé term reaches 1e-8
-// (≈ 4·10³ iterations, about 1.4 s: a long test).
+// (≈ 4·10³ iterations in 2D, 5·10³ in 3D, 1–5 s: long tests).
 template <int D>
 cd::SolverStats frictional_cold_apgd(int most_iterations) {
     const Scene<D> scene =
@@ -139,10 +143,18 @@ TEST_CASE("cd pile 2D: on a frictional step from r = 0 apgd reaches 1e-8",
     CHECK(frictional_cold_apgd<2>(10000).converged);
 }
 
-// Known limitation (README): the 3D pile's first frictional step from r = 0 is out of reach of
-// both solvers (nsgs 1.8e-4 after 3000 sweeps; apgd oscillates between 1e-4 and 1e-3, its
-// fixed point on the de Saxcé term not settling). Passes while apgd does not reach 1e-8.
 TEST_CASE("cd pile 3D: on a frictional step from r = 0 apgd reaches 1e-8",
-          "[.][long][!shouldfail][solvers][cd][validation][pile]") {
+          "[.][long][solvers][cd][validation][pile]") {
     CHECK(frictional_cold_apgd<3>(10000).converged);
+}
+
+// The 3D pile's first frictional steps are too hard for a cold nsgs (1.8e-4 after 3000 sweeps,
+// README), so the 10 warm steps are apgd's; then both solvers on the same step.
+TEST_CASE("cd pile 3D: on a frictional step after 10 steps nsgs and apgd reach 1e-8",
+          "[.][long][solvers][cd][validation][pile]") {
+    const Outcome o =
+        compare<3>({"law.friction=0.3", "cd.max_iterations=50000"}, 10, cd::SolverKind::apgd);
+    CHECK(o.nsgs.converged);
+    CHECK(o.apgd.converged);
+    CHECK(o.energy_rises == 0);
 }

@@ -5,10 +5,11 @@
         rewrites deposit_2d.toml and deposit_3d.toml: 1000 polydisperse grains (diameters uniform
         in [0.75, 1.25], seeded) on a loose jittered lattice in a box of walls, at rest, under
         g = 1 (e_N = 0, μ = 0.3).
-    python3 make_piles.py settled D RUN.h5
+    python3 make_piles.py settled D RUN.h5 [T0]
         rewrites settled_Dd.toml (D = 2 or 3) from the last frame of the deposit run
         (`grains run deposit_Dd.toml --method cd --out RUN.h5`): positions, velocities, spins to
-        17 digits, the same law and walls.
+        17 digits, the same law and walls. T0 (default 0): the deposit time at which RUN.h5
+        started, for a run continued from an earlier settled_Dd.toml (README.md).
 
 The settled scenes are what tests/solvers/cd/pile_test.cpp solves one step of (README.md).
 """
@@ -92,7 +93,7 @@ def write_deposit(dimension, seed):
         f.write("\n".join(lines) + "\n")
 
 
-def write_settled(dimension, run):
+def write_settled(dimension, run, start=0.0):
     import h5py
 
     widths, _ = layout(dimension)
@@ -104,7 +105,7 @@ def write_settled(dimension, run):
         w = last["angular_velocity"][...]
         d = h["grains/diameter"][...]
         rho = h["grains/density"][...]
-        time = float(h["series/time"][-1]) if "series/time" in h else float("nan")
+        time = start + (float(h["series/time"][-1]) if "series/time" in h else float("nan"))
     lines = header(dimension, f"settled (last frame of the deposit run, t = {time:g})") + [
         f"dimension = {dimension}",
         "duration = 0.002",
@@ -134,7 +135,7 @@ if __name__ == "__main__":
     if sys.argv[1:2] == ["deposits"]:
         write_deposit(2, 11)
         write_deposit(3, 12)
-    elif sys.argv[1:2] == ["settled"] and len(sys.argv) == 4 and sys.argv[2] in ("2", "3"):
-        write_settled(int(sys.argv[2]), sys.argv[3])
+    elif sys.argv[1:2] == ["settled"] and len(sys.argv) in (4, 5) and sys.argv[2] in ("2", "3"):
+        write_settled(int(sys.argv[2]), sys.argv[3], float(sys.argv[4]) if len(sys.argv) == 5 else 0.0)
     else:
         sys.exit(__doc__)
