@@ -55,7 +55,7 @@ struct CdSettings {
     int residual_interval = 1;    // iterations between residual checks
     double over_relaxation = 1.0; // nsgs ω
     bool fail_on_max_iterations = false; // a step that does not converge stops the run
-    bool apgd_coulomb_correction = true; // apgd: de Saxcé term refreshed each iteration
+    bool apgd_coulomb_correction = true; // apgd: fixed point on the de Saxcé term
     double detection_distance = -1.0;    // candidate skin (length); < 0: 0.1 × mean diameter
     double initial_overlap = 1e-3;       // accepted at t = 0, as a fraction of the smaller diameter
     std::string fclib_dump;              // write one step's problem to this FCLib file

@@ -65,35 +65,40 @@ void symmetric_product(Problem& p, std::span<const std::uint32_t> contacts,
     }
 }
 
-// The measures of an iterate x with v = W x + q̄, for a frozen de Saxcé term σ.
-struct ApgdMeasures {
-    Residual coulomb;   // of the Coulomb natural map (solver.hpp's rule)
-    double inner = 0.0; // ‖ε_σ‖, the natural map of QP(σ)
-    double drift = 0.0; // ‖σ(v) − σ‖
-};
-
+// The Coulomb residual of an iterate x with v = W x + q̄ (solver.hpp's rule). The bodies must be
+// in the state of v (roundoff).
 template <int D, class Problem>
-ApgdMeasures measure(const Problem& p, std::span<const std::uint32_t> contacts,
-                     const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& v,
-                     const std::vector<double>& sigma, bool correction) {
-    double e2 = 0.0, q2 = 0.0, r2 = 0.0, u2 = 0.0, f2 = 0.0, inner2 = 0.0, drift2 = 0.0;
+Residual coulomb_residual(const Problem& p, std::span<const std::uint32_t> contacts,
+                          const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& v) {
+    double e2 = 0.0, q2 = 0.0, r2 = 0.0, u2 = 0.0, f2 = 0.0;
     for (std::size_t k = 0; k < contacts.size(); ++k) {
         const std::uint32_t c = contacts[k];
-        const double mu = p.friction(c);
         const Vec<D> u = v[k].cwiseQuotient(p.gain(c));
-        e2 += natural_map_residual2<D>(x[k], u, mu);
+        e2 += natural_map_residual2<D>(x[k], u, p.friction(c));
         q2 += p.free_velocity(c).squaredNorm();
         r2 += x[k].squaredNorm();
         u2 += u.squaredNorm();
         const double f = p.roundoff(c);
         f2 += f * f;
+    }
+    return {e2, q2, r2, u2, f2};
+}
+
+// Whether σ is due for a refresh at x: ‖ε_σ‖ (the natural map of QP(σ)) ≤ ‖σ(v) − σ‖.
+template <int D, class Problem>
+bool refresh_due(const Problem& p, std::span<const std::uint32_t> contacts,
+                 const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& v,
+                 const std::vector<double>& sigma) {
+    double inner2 = 0.0, drift2 = 0.0;
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+        const double mu = p.friction(contacts[k]);
         Vec<D> g = v[k];
         g[0] += sigma[k];
         inner2 += (x[k] - project_on_cone<D>(Vec<D>(x[k] - g), mu)).squaredNorm();
-        const double s = correction ? mu * v[k].template tail<D - 1>().norm() : 0.0;
-        drift2 += (s - sigma[k]) * (s - sigma[k]);
+        const double s = mu * v[k].template tail<D - 1>().norm() - sigma[k];
+        drift2 += s * s;
     }
-    return {Residual(e2, q2, r2, u2, f2), std::sqrt(inner2), std::sqrt(drift2)};
+    return inner2 <= drift2;
 }
 
 } // namespace detail
@@ -139,8 +144,7 @@ SolverStats apgd(Problem& p, std::span<const std::uint32_t> contacts, std::span<
     w.v_y = w.v_previous;
     w.best = w.previous;
     // The bodies are in the state of the last product, that of the iterate measured (roundoff).
-    Residual best =
-        detail::measure<D>(p, contacts, w.previous, w.v_previous, w.sigma, correction).coulomb;
+    Residual best = detail::coulomb_residual<D>(p, contacts, w.previous, w.v_previous);
     double theta = 1.0;
     for (int it = 1; it <= settings.max_iterations && !best.met(settings.tolerance); ++it) {
         for (int backtrack = 0; backtrack < 60; ++backtrack) {
@@ -183,16 +187,17 @@ SolverStats apgd(Problem& p, std::span<const std::uint32_t> contacts, std::span<
         std::swap(w.v_previous, w.v_trial);
         L *= 0.9;
         stats.iterations = it;
+        // σ's refresh is tested at every iteration, whatever the residual interval: it is part
+        // of the iteration, not of the stopping test.
+        if (correction && detail::refresh_due<D>(p, contacts, w.previous, w.v_previous, w.sigma)) {
+            refresh_sigma(w.v_previous);
+        }
         if (it % settings.residual_interval == 0 || it == settings.max_iterations) {
-            const detail::ApgdMeasures e =
-                detail::measure<D>(p, contacts, w.previous, w.v_previous, w.sigma, correction);
-            monitor(it, e.coulomb.normalised);
-            if (e.coulomb.normalised < best.normalised || e.coulomb.met(settings.tolerance)) {
-                best = e.coulomb;
+            const Residual e = detail::coulomb_residual<D>(p, contacts, w.previous, w.v_previous);
+            monitor(it, e.normalised);
+            if (e.normalised < best.normalised || e.met(settings.tolerance)) {
+                best = e;
                 w.best = w.previous;
-            }
-            if (e.inner <= e.drift) {
-                refresh_sigma(w.v_previous);
             }
         }
     }

@@ -148,7 +148,7 @@ TEST_CASE("cd pile 3D: on a frictional step from r = 0 apgd reaches 1e-8",
     CHECK(frictional_cold_apgd<3>(10000).converged);
 }
 
-// The 3D pile's first frictional steps are too hard for a cold nsgs (1.8e-4 after 3000 sweeps,
+// The 3D pile's first frictional steps are too hard for a cold nsgs (1.0e-4 after 3000 sweeps,
 // README), so the 10 warm steps are apgd's; then both solvers on the same step.
 TEST_CASE("cd pile 3D: on a frictional step after 10 steps nsgs and apgd reach 1e-8",
           "[.][long][solvers][cd][validation][pile]") {
