@@ -294,6 +294,41 @@ std::vector<std::uint32_t> RunReader::read_grain_counts(std::size_t frame,
     return out;
 }
 
+std::vector<std::string> RunReader::grain_count_names(std::size_t frame) const {
+    const hdf5::QuietErrors quiet;
+    const Handle group = open_frame(frame);
+    struct Visit {
+        std::size_t grains;
+        std::vector<std::string> names;
+    } visit{grains_, {}};
+    // A link of the frame group is a counter when it is a dataset of shape (n) and of an unsigned
+    // 4-byte integer type; position, velocity… are (n × k) doubles, contacts a group.
+    const auto per_link = [](hid_t parent, const char* name, const H5L_info_t*,
+                             void* data) -> herr_t {
+        Visit& v = *static_cast<Visit*>(data);
+        const Handle dataset(H5Dopen2(parent, name, H5P_DEFAULT), H5Dclose);
+        if (!dataset.valid()) {
+            return 0; // a group (contacts): errors are quiet here
+        }
+        const Handle type(H5Dget_type(dataset.get()), H5Tclose);
+        const Handle space(H5Dget_space(dataset.get()), H5Sclose);
+        hsize_t dims[2] = {0, 0};
+        const bool counter =
+            H5Tget_class(type.get()) == H5T_INTEGER && H5Tget_sign(type.get()) == H5T_SGN_NONE &&
+            H5Tget_size(type.get()) == 4 && H5Sget_simple_extent_ndims(space.get()) == 1 &&
+            H5Sget_simple_extent_dims(space.get(), dims, nullptr) == 1 && dims[0] == v.grains;
+        if (counter) {
+            v.names.emplace_back(name);
+        }
+        return 0;
+    };
+    hsize_t index = 0;
+    if (H5Literate(group.get(), H5_INDEX_NAME, H5_ITER_INC, &index, per_link, &visit) < 0) {
+        bad_file(path_, "cannot list the datasets of frame " + std::to_string(frame));
+    }
+    return visit.names;
+}
+
 std::vector<double> RunReader::read_series(std::string_view name) const {
     const hdf5::QuietErrors quiet;
     const bool known = name == "time" || std::find(series_names_.begin(), series_names_.end(),

@@ -64,6 +64,9 @@ class RunReader {
     // A per-grain counter of the frame (ed: "collisions"), n values in the scene's order; throws
     // RunFileError if the frame has none of that name.
     std::vector<std::uint32_t> read_grain_counts(std::size_t frame, const std::string& name) const;
+    // The names of the frame's per-grain counters, in the file's (alphabetical) link order: its
+    // datasets of n unsigned 32-bit integers.
+    std::vector<std::string> grain_count_names(std::size_t frame) const;
 
     // Series: the names given to the writer (without "time"), their common length, and one
     // series ("time" or a name) of that length.

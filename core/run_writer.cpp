@@ -365,6 +365,10 @@ void RunWriter<D>::write_frame(const State<D>& state, const FrameContacts<D>& co
     }
     commit();
     frame_times_.push_back(state.time);
+    std::vector<std::string>& names = frame_counters_.emplace_back();
+    for (const GrainCounts& g : counts) {
+        names.push_back(g.name);
+    }
     if (options_.sidecar) {
         write_sidecar_if_due();
     }
@@ -409,7 +413,8 @@ void RunWriter<D>::write_sidecar() {
     if (!xdmf_sidecar_useful(grains_, frame_times_.size())) {
         return;
     }
-    const std::string text = xdmf_document(D, grains_, path_.filename().string(), frame_times_);
+    const std::string text =
+        xdmf_document(D, grains_, path_.filename().string(), frame_times_, frame_counters_);
     write_file_atomically(xdmf_sidecar_path(path_), text);
     sidecar_frames_ = frame_times_.size();
 }

@@ -96,7 +96,8 @@ class RunWriter {
     std::size_t series_rows_ = 0;
 
     std::vector<double> frame_times_;
-    std::size_t sidecar_frames_ = 0;       // frames listed in the sidecar on disk
+    std::vector<std::vector<std::string>> frame_counters_; // per frame, for the sidecar
+    std::size_t sidecar_frames_ = 0;                       // frames listed in the sidecar on disk
     std::vector<double> orientation_wxyz_; // (n × 4) reused: Eigen stores x, y, z, w
     bool finished_ = false;
 };

@@ -18,22 +18,25 @@ namespace grains {
 
 namespace {
 
-// <DataItem> referencing an HDF5 dataset of doubles with the given dimensions.
+// How an array is stored: doubles (the state) or unsigned 4-byte integers (the counters).
+constexpr const char* doubles = "NumberType=\"Float\" Precision=\"8\"";
+constexpr const char* counters = "NumberType=\"UInt\" Precision=\"4\"";
+
+// <DataItem> referencing an HDF5 dataset with the given dimensions.
 void data_item(std::string& out, const std::string& dims, const std::string& file,
-               const std::string& dataset) {
-    out += "<DataItem Dimensions=\"" + dims +
-           "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" + file + ":" + dataset +
-           "</DataItem>";
+               const std::string& dataset, const char* number = doubles) {
+    out += "<DataItem Dimensions=\"" + dims + "\" " + number + " Format=\"HDF\">" + file + ":" +
+           dataset + "</DataItem>";
 }
 
-void attribute(std::string& out, const char* name, const char* type, const std::string& dims,
-               const std::string& file, const std::string& dataset) {
+void attribute(std::string& out, std::string_view name, const char* type, const std::string& dims,
+               const std::string& file, const std::string& dataset, const char* number = doubles) {
     out += "        <Attribute Name=\"";
     out += name;
     out += "\" AttributeType=\"";
     out += type;
     out += "\" Center=\"Node\">\n          ";
-    data_item(out, dims, file, dataset);
+    data_item(out, dims, file, dataset, number);
     out += "\n        </Attribute>\n";
 }
 
@@ -57,7 +60,8 @@ std::filesystem::path xdmf_sidecar_path(const std::filesystem::path& run_file) {
 }
 
 std::string xdmf_document(int dimension, std::size_t grains, std::string_view run_file_name,
-                          std::span<const double> frame_times) {
+                          std::span<const double> frame_times,
+                          std::span<const std::vector<std::string>> frame_counters) {
     const std::string file = xml_escaped(run_file_name);
     const std::string n = std::to_string(grains);
     const std::string vector_dims = n + (dimension == 2 ? " 2" : " 3");
@@ -84,6 +88,12 @@ std::string xdmf_document(int dimension, std::size_t grains, std::string_view ru
         attribute(out, "diameter", "Scalar", n, file, "/grains/diameter");
         attribute(out, "velocity", "Vector", vector_dims, file, frame + "/velocity");
         attribute(out, "angular_velocity", spin_type, spin_dims, file, frame + "/angular_velocity");
+        if (k < frame_counters.size()) {
+            for (const std::string& counter : frame_counters[k]) {
+                const std::string escaped = xml_escaped(counter);
+                attribute(out, escaped, "Scalar", n, file, frame + "/" + escaped, counters);
+            }
+        }
         out += "      </Grid>\n";
     }
     out += "    </Grid>\n  </Domain>\n</Xdmf>\n";
@@ -127,12 +137,14 @@ bool write_xdmf_sidecar(const std::filesystem::path& run_file) {
         return false;
     }
     std::vector<double> times(run.frame_count());
+    std::vector<std::vector<std::string>> counters(run.frame_count());
     for (std::size_t k = 0; k < times.size(); ++k) {
         times[k] = run.frame_time(k);
+        counters[k] = run.grain_count_names(k);
     }
-    write_file_atomically(
-        xdmf_sidecar_path(run_file),
-        xdmf_document(run.dimension(), run.grain_count(), run_file.filename().string(), times));
+    write_file_atomically(xdmf_sidecar_path(run_file),
+                          xdmf_document(run.dimension(), run.grain_count(),
+                                        run_file.filename().string(), times, counters));
     return true;
 }
 

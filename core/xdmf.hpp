@@ -11,6 +11,8 @@
 //       Attribute  diameter          Scalar  /grains/diameter (static, shared by every frame)
 //                  velocity          Vector  /frames/NNNNNN/velocity
 //                  angular_velocity  Scalar in 2D (n × 1), Vector in 3D (n × 3)
+//                  the method's per-grain counters of the frame (ed: collisions), Scalar (n),
+//                  unsigned 4-byte integers
 //
 // 2D vectors are referenced as they are stored, n × 2. ParaView's "XDMF Reader" (Xdmf2) pads
 // them with a zero third component, so Glyph and Warp By Vector work; its "Xdmf3 Reader S/T"
@@ -29,6 +31,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace grains {
 
@@ -41,9 +44,11 @@ inline bool xdmf_sidecar_useful(std::size_t grains, std::size_t frames) {
 }
 
 // The XDMF text for a run of `grains` grains in `dimension` D whose frames k = 0… have the
-// given times; `run_file_name` is the HDF5 file's name as seen from the sidecar's folder.
+// given times and per-grain counters (frame_counters[k], empty for none; or no entry at all);
+// `run_file_name` is the HDF5 file's name as seen from the sidecar's folder.
 std::string xdmf_document(int dimension, std::size_t grains, std::string_view run_file_name,
-                          std::span<const double> frame_times);
+                          std::span<const double> frame_times,
+                          std::span<const std::vector<std::string>> frame_counters = {});
 
 // Writes `text` to `path` through a temporary file and a rename. Throws RunFileError.
 void write_file_atomically(const std::filesystem::path& path, std::string_view text);

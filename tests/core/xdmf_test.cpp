@@ -2,6 +2,7 @@
 #include "core/run_writer.hpp"
 #include "core/xdmf.hpp"
 #include "tests/core/run_file_support.hpp"
+#include "tests/support/text_file.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -12,11 +13,6 @@ using namespace grains;
 using namespace grains::test;
 
 namespace {
-
-std::string read_text(const std::filesystem::path& file) {
-    std::ifstream in(file);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
 
 std::size_t count(const std::string& text, const std::string& what) {
     std::size_t n = 0;
@@ -63,7 +59,12 @@ TEST_CASE("every dataset the sidecar references exists with the stated dimension
     {
         RunWriter<2> writer(file, run_scene<2>(9, 1, true), "md", run_series_names());
         for (std::size_t k = 0; k < 4; ++k) {
-            writer.write_frame(run_state<2>(9, 1, k), run_contacts<2>(9, 1, k, true));
+            // A per-grain counter in the last three frames (as ed's collisions).
+            FrameGrainCounts counts;
+            if (k > 0) {
+                counts.push_back({"collisions", std::vector<std::uint32_t>(9, std::uint32_t(k))});
+            }
+            writer.write_frame(run_state<2>(9, 1, k), run_contacts<2>(9, 1, k, true), counts);
             writer.append_series(run_series_time(k), run_series_values(k));
         }
         writer.finish("completed");
@@ -98,7 +99,12 @@ TEST_CASE("every dataset the sidecar references exists with the stated dimension
         H5Dclose(dataset);
     }
     H5Fclose(f);
-    CHECK(items == 4 * 4); // position, diameter, velocity, angular_velocity per frame
+    // position, diameter, velocity, angular_velocity per frame, collisions in three
+    CHECK(items == 4 * 4 + 3);
+    CHECK(count(xml, "Name=\"collisions\" AttributeType=\"Scalar\"") == 3);
+    CHECK(count(xml, "Dimensions=\"9\" NumberType=\"UInt\" Precision=\"4\"") == 3);
+    CHECK(RunReader(file).grain_count_names(0).empty());
+    CHECK(RunReader(file).grain_count_names(3) == std::vector<std::string>{"collisions"});
 
     // The sidecar can be rebuilt from the run file alone, identically.
     std::filesystem::remove(xdmf_sidecar_path(file));

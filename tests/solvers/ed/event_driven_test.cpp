@@ -372,6 +372,7 @@ TEST_CASE("run file: ed's series and its frames' collisions", "[solvers][ed]") {
     // collisions in all (no walls), each grain's own count at the end, in the scene's order.
     std::vector<std::uint32_t> before(300, 0);
     for (std::size_t f = 0; f < reader.frame_count(); ++f) {
+        CHECK(reader.grain_count_names(f) == std::vector<std::string>{"collisions"});
         const std::vector<std::uint32_t> per = reader.read_grain_counts(f, "collisions");
         REQUIRE(per.size() == 300);
         std::uint64_t total = 0;
