@@ -23,12 +23,6 @@ foreach(source IN LISTS GRAINS_TEST_SOURCES)
   string(REPLACE "/" "_" group "${group}")
   set_source_files_properties("${source}" PROPERTIES UNITY_GROUP "${group}")
 endforeach()
-# Under the sanitizers the test files themselves are compiled without optimisation (the code
-# they test is in the libraries, at the preset's -O1): it halves their compile time, most of the
-# ASan build, for test bodies that only set up cases and compare results.
-if(GRAINS_SANITIZE)
-  target_compile_options(grains_tests PRIVATE -O0)
-endif()
 # Catch2's own main trips GCC 12's -Wmaybe-uninitialized inside std::function at -O1 (the asan
 # preset); the warning is in the framework, not in the project's code. It is compiled without
 # optimisation: it only parses the command line and runs the cases, and at -O3 it was the
