@@ -9,6 +9,7 @@
 // not trust the code under test.
 #include "core/scene_reader.hpp"
 #include "solvers/md/molecular_dynamics.hpp"
+#include "tests/support/text_file.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -114,14 +115,8 @@ inline CliOutcome run_cli(const std::string& arguments) {
     const int status = std::system(command.c_str());
     CliOutcome o;
     o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    auto slurp = [](const std::filesystem::path& p) {
-        std::ifstream in(p);
-        std::ostringstream s;
-        s << in.rdbuf();
-        return s.str();
-    };
-    o.out = slurp(out);
-    o.err = slurp(err);
+    o.out = grains::test::read_text(out);
+    o.err = grains::test::read_text(err);
     return o;
 }
 
