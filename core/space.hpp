@@ -88,14 +88,17 @@ inline Eigen::Quaterniond rotated(const Eigen::Quaterniond& q, const Eigen::Vect
                                   double dt) {
     // exp(ω Δt/2) = (cos(θ/2), sin(θ/2) ω/|ω|), θ = |ω| Δt. Below θ = 10⁻², the series to the
     // fourth order is exact to round-off (the next term is (θ/2)⁶/720 < 10⁻¹⁷) and needs no
-    // sin, cos or division: the usual case of a step.
+    // sin, cos or division (Horner form, constant reciprocals): the usual case of a step, and
+    // md's every step for every grain.
     const double w2 = w.squaredNorm();
     const double theta2 = w2 * dt * dt;
     double c, s; // cos(θ/2), sin(θ/2)/|ω|
     if (theta2 < 1e-4) {
+        constexpr double sixth = 1.0 / 6.0, twenty_fourth = 1.0 / 24.0;
+        constexpr double hundred_twentieth = 1.0 / 120.0;
         const double h2 = 0.25 * theta2;
-        c = 1.0 - h2 / 2.0 + h2 * h2 / 24.0;
-        s = 0.5 * dt * (1.0 - h2 / 6.0 + h2 * h2 / 120.0);
+        c = 1.0 - h2 * (0.5 - h2 * twenty_fourth);
+        s = 0.5 * dt * (1.0 - h2 * (sixth - h2 * hundred_twentieth));
     } else {
         const double norm = std::sqrt(w2);
         c = std::cos(0.5 * norm * dt);

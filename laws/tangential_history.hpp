@@ -35,10 +35,23 @@ inline Vec<D> rotate_between(const Vec<D>& v, const Vec<D>& a, const Vec<D>& b) 
     }
 }
 
-// Rotation of v about the unit vector n by the angle φ.
+// Rotation of v about the unit vector n by the angle φ. The angle of one step is small (ω̄·n Δt,
+// about 10⁻³ for a grain spinning at a turn per fifty contact durations): below |φ| = 5·10⁻³
+// the series 1 − cos φ = φ²/2 − φ⁴/24 and sin φ = φ − φ³/6 + φ⁵/120 are exact to round-off (the
+// next terms, φ⁶/720 and φ⁷/5040, are below 2.2·10⁻¹⁷), and cost no sin or cos.
 inline Vec<3> rotate_about(const Vec<3>& v, const Vec<3>& n, double phi) {
-    const double c = std::cos(phi), s = std::sin(phi);
-    return v * c + n.cross(v) * s + n * (n.dot(v) * (1.0 - c));
+    const double phi2 = phi * phi;
+    double one_minus_c, s;
+    if (phi2 < 2.5e-5) {
+        constexpr double sixth = 1.0 / 6.0, twenty_fourth = 1.0 / 24.0;
+        constexpr double hundred_twentieth = 1.0 / 120.0;
+        one_minus_c = phi2 * (0.5 - phi2 * twenty_fourth);
+        s = phi * (1.0 - phi2 * (sixth - phi2 * hundred_twentieth));
+    } else {
+        one_minus_c = 1.0 - std::cos(phi);
+        s = std::sin(phi);
+    }
+    return v * (1.0 - one_minus_c) + n.cross(v) * s + n * (n.dot(v) * one_minus_c);
 }
 
 // Carries the stored tangential force f from the old normal n0 to the new normal n, with the

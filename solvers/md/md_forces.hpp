@@ -29,8 +29,9 @@
 //
 // Order. The loop runs over grains i, each over its contacts in key order (grains j, then walls);
 // grain i's own sums are kept in registers and written once; what goes to j (f_c, τ_j,c) is
-// stored per contact and gathered by j afterwards. No two threads write the same memory, and
-// every sum has the same order for any thread count. A pair that was open and stays open writes
+// stored per contact and gathered by j afterwards (j is flagged, loaded_as_second). No two
+// threads write the same memory (but for that flag, where they write the same value), and every
+// sum has the same order for any thread count. A pair that was open and stays open writes
 // nothing (most candidates of a Verlet list are such pairs).
 #include "core/contact_network.hpp"
 #include "core/scene.hpp"
@@ -39,6 +40,7 @@
 #include "laws/tangential_history.hpp"
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -74,11 +76,15 @@ struct MdGrains {
     std::vector<MdBody<D>> body;
     std::vector<double> inverse_mass;    // 0 for fixed grains
     std::vector<double> inverse_inertia; // 0 for fixed grains
-    std::vector<Vec<D>> weight;          // m g, 0 for fixed grains (no division in the loop)
-    std::vector<Vec<D>> force;           // total force of the last evaluation
-    std::vector<Spin<D>> torque;         // total torque of the last evaluation
+    std::vector<Vec<D>> force;           // contact force on i of its own contacts (gravity apart)
+    std::vector<Spin<D>> torque;         // torque on i of its own contacts
     std::vector<double> dissipated;      // energy dissipated by grain i's contacts, cumulated
     std::vector<double> boundary_work;   // work of the boundary on grain i's contacts, cumulated
+    std::vector<std::uint64_t> orientation_step; // the step its orientation is integrated to
+    // 1 when grain i is the second body of a touching contact of the last evaluation: only then
+    // has it contact shares to gather (most grains of a gas have none). Set by the contact loop
+    // through atomic_ref: several threads may store the same 1, in any order, with one result.
+    std::vector<std::uint8_t> loaded_as_second;
 };
 
 // Per-contact arrays of md, in the order of the Verlet list (core/verlet_list.hpp), which also
@@ -102,143 +108,206 @@ struct MdStepContext {
     double kt = 0.0; // linear law
 };
 
-// Forces of grain i's contacts; writes force[i], torque[i] (i's share) and the per-contact data.
-template <int D, NormalLaw Law, bool Cohesive>
-inline void contact_forces_of(std::uint32_t i, const Scene<D>& scene, const State<D>& state,
-                              const MdStepContext& ctx, MdGrains<D>& grains,
-                              MdContacts<D>& contacts, VerletList<D>& list) {
-    ContactNetwork<D>& network = list.network();
-    const std::size_t n = grains.body.size();
-    const MdSphere<D>& si = grains.sphere[i];
-    const MdBody<D>& bi = grains.body[i];
-    const double inverse_mass = grains.inverse_mass[i];
-    const bool i_free = inverse_mass > 0.0;
-    Vec<D> force = grains.weight[i];
+// The arrays one evaluation reads and writes, as plain pointers taken once per block of grains:
+// the loops below store bytes (statuses, flags), which may alias anything, and through the
+// containers every such store would force the compiler to reload every container's address.
+template <int D>
+struct MdLoopArrays {
+    std::size_t n;
+    const std::uint32_t* first;
+    const std::uint32_t* body;
+    const std::uint8_t* shift;
+    const Vec<D>* offset;
+    const MdSphere<D>* sphere;
+    const MdBody<D>* bodies;
+    const double* inverse_mass;
+    Vec<D>* force_i;
+    Spin<D>* torque_i;
+    double* dissipated;
+    double* boundary_work;
+    std::uint8_t* loaded_as_second;
+    Vec<D>* f_out;
+    Vec<D>* history;
+    ContactStatus* status;
+    Vec<D>* normal;
+    Spin<D>* torque_j;
+    const double* damping;
+    const double* normal_stiffness;
+    const double* tangential_stiffness;
+    double* overlap;
+    const double* cohesion;
+    const Wall<D>* walls;
+    const Vec<D>* wall_point;
+
+    MdLoopArrays(const Scene<D>& scene, const State<D>& state, MdGrains<D>& grains,
+                 MdContacts<D>& contacts, VerletList<D>& list)
+        : n(grains.body.size()), first(list.first.data()), body(list.body.data()),
+          shift(list.shift.data()), offset(list.offset.data()), sphere(grains.sphere.data()),
+          bodies(grains.body.data()), inverse_mass(grains.inverse_mass.data()),
+          force_i(grains.force.data()), torque_i(grains.torque.data()),
+          dissipated(grains.dissipated.data()), boundary_work(grains.boundary_work.data()),
+          loaded_as_second(grains.loaded_as_second.data()), f_out(list.network().force().data()),
+          history(list.network().tangential_history().data()),
+          status(list.network().status().data()), normal(contacts.normal.data()),
+          torque_j(contacts.torque_j.data()), damping(contacts.damping.data()),
+          normal_stiffness(contacts.normal_stiffness.data()),
+          tangential_stiffness(contacts.tangential_stiffness.data()),
+          overlap(contacts.overlap.data()), cohesion(contacts.cohesion.data()),
+          walls(scene.walls.data()), wall_point(state.wall_point.data()) {}
+};
+
+// What a touching contact adds to its first grain i.
+template <int D>
+struct MdGrainSums {
+    Vec<D> force = Vec<D>::Zero();
     Spin<D> torque = zero_spin<D>();
-    double dissipated = 0.0, boundary_work = 0.0;
+    double dissipated = 0.0;
+    double boundary_work = 0.0;
+};
 
-    std::span<Vec<D>> f_out = network.force();
-    std::span<Vec<D>> history = network.tangential_history();
-    std::span<ContactStatus> status = network.status();
+// Force of touching contact c between grain i (sphere si, body bi) and body j, at unit normal
+// nrm (from i towards j) and overlap h > 0; wall_velocity is j's velocity when j is a wall.
+template <int D, NormalLaw Law, bool Cohesive>
+inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, bool wall,
+                             const Vec<D>& nrm, double h, const Vec<D>& wall_velocity,
+                             const MdStepContext& ctx, const MdLoopArrays<D>& a,
+                             MdGrainSums<D>& sums) {
+    const MdSphere<D>& si = a.sphere[i];
+    const MdBody<D>& bi = a.bodies[i];
+    Vec<D> vj, vj_end;
+    Spin<D> wj, wj_end;
+    double aj = 0.0;
+    if (!wall) {
+        const MdBody<D>& bj = a.bodies[j];
+        vj = bj.v;
+        vj_end = bj.v_end;
+        wj = bj.w;
+        wj_end = bj.w_end;
+        aj = a.sphere[j].radius - 0.5 * h;
+    } else {
+        vj = vj_end = wall_velocity;
+        wj = wj_end = zero_spin<D>();
+    }
+    const double ai = si.radius - 0.5 * h;
+    const Vec<D> vci = bi.v + cross(bi.w, nrm) * ai; // v_i + ω_i × (a_i n)
+    const Vec<D> vcj = vj - cross(wj, nrm) * aj;     // v_j + ω_j × (−a_j n)
+    const Vec<D> u = vcj - vci;
+    const Vec<D> ut = u - u.dot(nrm) * nrm;
+    const Vec<D> u_end =
+        (vj_end - cross(wj_end, nrm) * aj) - (bi.v_end + cross(bi.w_end, nrm) * ai);
+    const double hdot = -u_end.dot(nrm);
+    const bool was_open = a.status[c] == ContactStatus::open;
 
-    for (std::uint32_t c = list.first[i]; c < list.first[i + 1]; ++c) {
-        const std::uint32_t j = list.body[c];
-        const bool wall = j >= n;
-        Vec<D> nrm;
-        double h;
-        const MdBody<D>* bj = nullptr;
-        double rj = 0.0;
-        Vec<D> vj, vj_end;
-        if (!wall) {
-            const MdSphere<D>& sj = grains.sphere[j];
-            const Vec<D> l = sj.x + list.offset[list.shift[c]] - si.x;
-            rj = sj.radius;
-            const double reach = si.radius + rj;
-            const double l2 = l.squaredNorm();
-            if (l2 >= reach * reach) {
-                if (status[c] != ContactStatus::open) {
-                    status[c] = ContactStatus::open;
-                    f_out[c].setZero();
-                    contacts.torque_j[c] = zero_spin<D>();
+    // Normal force.
+    double fe, kt;
+    if constexpr (Law == NormalLaw::linear) {
+        fe = ctx.kn * h;
+        kt = ctx.kt;
+    } else {
+        const double sh = std::sqrt(h);
+        fe = a.normal_stiffness[c] * h * sh;
+        // Mindlin k_t ∝ √h at the mid-step overlap, (h_k + h_{k+1})/2 (h_k = 0 for a new
+        // contact): with the end-of-step overlap the sticking branch is first order in Δt
+        // (the spin of Chung & Ooi's test 5 was 4 % low at τ_c/200; 0.4 % at mid-step).
+        const double h_before = was_open ? 0.0 : a.overlap[c];
+        kt = a.tangential_stiffness[c] * std::sqrt(0.5 * (h + h_before));
+        a.overlap[c] = h;
+    }
+    double damping = a.damping[c];
+    if constexpr (Law == NormalLaw::hertz) {
+        damping *= std::sqrt(std::sqrt(h));
+    }
+    const double fv = damping * hdot;
+    sums.dissipated += fv * hdot * ctx.elapsed;
+    double fc = 0.0;
+    if constexpr (Cohesive) {
+        fc = -a.cohesion[c] * std::sqrt(h);
+    }
+
+    // Tangential spring: carried with the pair, incremented, bounded by Coulomb.
+    Vec<D> ft = Vec<D>::Zero();
+    if (!was_open) {
+        const Spin<D> mean_spin = 0.5 * (bi.w + wj);
+        ft = tangential_history::transport<D>(a.history[c], a.normal[c], nrm, mean_spin, ctx.dt);
+    }
+    ft -= kt * ctx.elapsed * ut;
+    const Vec<D> trial = ft;
+    const bool sliding = coulomb::project<D>(ft, ctx.friction, fe + fc);
+    if (sliding && kt > 0.0) {
+        // Friction work: the Coulomb force times the plastic slip ‖F_trial − F_T‖/k_t.
+        sums.dissipated += ft.norm() * (trial - ft).norm() / kt;
+    }
+
+    const Vec<D> f = (fe + fv + fc) * nrm + ft;
+    const auto nxft = cross(nrm, ft);
+    sums.force -= f;
+    sums.torque -= ai * nxft;
+    a.history[c] = ft;
+    a.normal[c] = nrm;
+    a.status[c] = sliding ? ContactStatus::sliding : ContactStatus::sticking;
+    a.f_out[c] = f;
+    if (!wall) {
+        a.torque_j[c] = -aj * nxft;
+        std::atomic_ref<std::uint8_t>(a.loaded_as_second[j]).store(1, std::memory_order_relaxed);
+    }
+    const bool i_free = a.inverse_mass[i] > 0.0;
+    const bool j_free = !wall && a.inverse_mass[j] > 0.0;
+    if (!j_free && i_free) {
+        sums.boundary_work -= f.dot(vcj) * ctx.elapsed;
+    } else if (j_free && !i_free) {
+        sums.boundary_work += f.dot(vci) * ctx.elapsed;
+    }
+}
+
+// Forces of the contacts of grains begin … end−1; writes force[i], torque[i] (i's share) and
+// the per-contact data. Most candidates are open pairs: their path is the overlap test alone.
+template <int D, NormalLaw Law, bool Cohesive>
+inline void contact_forces(std::uint32_t begin, std::uint32_t end, const MdStepContext& ctx,
+                           const MdLoopArrays<D>& a) {
+    for (std::uint32_t i = begin; i < end; ++i) {
+        const MdSphere<D> si = a.sphere[i];
+        MdGrainSums<D> sums;
+        for (std::uint32_t c = a.first[i]; c < a.first[i + 1]; ++c) {
+            const std::uint32_t j = a.body[c];
+            if (j < a.n) {
+                const MdSphere<D>& sj = a.sphere[j];
+                const Vec<D> l = sj.x + a.offset[a.shift[c]] - si.x;
+                const double reach = si.radius + sj.radius;
+                const double l2 = l.squaredNorm();
+                if (l2 >= reach * reach) {
+                    if (a.status[c] != ContactStatus::open) {
+                        a.status[c] = ContactStatus::open;
+                        a.f_out[c].setZero();
+                        a.torque_j[c] = zero_spin<D>();
+                    }
+                    continue;
                 }
-                continue;
-            }
-            const double dist = std::sqrt(l2);
-            nrm = l / dist;
-            h = reach - dist;
-            bj = &grains.body[j];
-            vj = bj->v;
-            vj_end = bj->v_end;
-        } else {
-            const std::size_t w = j - n;
-            const Wall<D>& wl = scene.walls[w];
-            h = si.radius - (si.x - state.wall_point[w]).dot(wl.normal);
-            if (h <= 0.0) {
-                if (status[c] != ContactStatus::open) {
-                    status[c] = ContactStatus::open;
-                    f_out[c].setZero();
+                const double dist = std::sqrt(l2);
+                touching_contact<D, Law, Cohesive>(c, i, j, false, l / dist, reach - dist,
+                                                   Vec<D>::Zero(), ctx, a, sums);
+            } else {
+                const Wall<D>& wl = a.walls[j - a.n];
+                const double h = si.radius - (si.x - a.wall_point[j - a.n]).dot(wl.normal);
+                if (h <= 0.0) {
+                    if (a.status[c] != ContactStatus::open) {
+                        a.status[c] = ContactStatus::open;
+                        a.f_out[c].setZero();
+                    }
+                    continue;
                 }
-                continue;
+                touching_contact<D, Law, Cohesive>(c, i, j, true, -wl.normal, h, wl.velocity, ctx,
+                                                   a, sums);
             }
-            nrm = -wl.normal;
-            vj = wl.velocity;
-            vj_end = vj;
         }
-        const Spin<D> wj = wall ? zero_spin<D>() : bj->w;
-        const Spin<D> wj_end = wall ? zero_spin<D>() : bj->w_end;
-        const double ai = si.radius - 0.5 * h;
-        const double aj = wall ? 0.0 : rj - 0.5 * h;
-        const Vec<D> vci = bi.v + cross(bi.w, nrm) * ai; // v_i + ω_i × (a_i n)
-        const Vec<D> vcj = vj - cross(wj, nrm) * aj;     // v_j + ω_j × (−a_j n)
-        const Vec<D> u = vcj - vci;
-        const Vec<D> ut = u - u.dot(nrm) * nrm;
-        const Vec<D> u_end =
-            (vj_end - cross(wj_end, nrm) * aj) - (bi.v_end + cross(bi.w_end, nrm) * ai);
-        const double hdot = -u_end.dot(nrm);
-
-        // Normal force.
-        double fe, kt;
-        if constexpr (Law == NormalLaw::linear) {
-            fe = ctx.kn * h;
-            kt = ctx.kt;
-        } else {
-            const double sh = std::sqrt(h);
-            fe = contacts.normal_stiffness[c] * h * sh;
-            // Mindlin k_t ∝ √h at the mid-step overlap, (h_k + h_{k+1})/2 (h_k = 0 for a new
-            // contact): with the end-of-step overlap the sticking branch is first order in Δt
-            // (the spin of Chung & Ooi's test 5 was 4 % low at τ_c/200; 0.4 % at mid-step).
-            const double h_before = status[c] != ContactStatus::open ? contacts.overlap[c] : 0.0;
-            kt = contacts.tangential_stiffness[c] * std::sqrt(0.5 * (h + h_before));
-            contacts.overlap[c] = h;
+        a.force_i[i] = sums.force;
+        a.torque_i[i] = sums.torque;
+        if (sums.dissipated != 0.0) {
+            a.dissipated[i] += sums.dissipated;
         }
-        double damping = contacts.damping[c];
-        if constexpr (Law == NormalLaw::hertz) {
-            damping *= std::sqrt(std::sqrt(h));
-        }
-        const double fv = damping * hdot;
-        dissipated += fv * hdot * ctx.elapsed;
-        double fc = 0.0;
-        if constexpr (Cohesive) {
-            fc = -contacts.cohesion[c] * std::sqrt(h);
-        }
-
-        // Tangential spring: carried with the pair, incremented, bounded by Coulomb.
-        Vec<D> ft = Vec<D>::Zero();
-        if (status[c] != ContactStatus::open) {
-            const Spin<D> mean_spin = 0.5 * (bi.w + wj);
-            ft = tangential_history::transport<D>(history[c], contacts.normal[c], nrm, mean_spin,
-                                                  ctx.dt);
-        }
-        ft -= kt * ctx.elapsed * ut;
-        const Vec<D> trial = ft;
-        const bool sliding = coulomb::project<D>(ft, ctx.friction, fe + fc);
-        if (sliding && kt > 0.0) {
-            // Friction work: the Coulomb force times the plastic slip ‖F_trial − F_T‖/k_t.
-            dissipated += ft.norm() * (trial - ft).norm() / kt;
-        }
-
-        const Vec<D> f = (fe + fv + fc) * nrm + ft;
-        const auto nxft = cross(nrm, ft);
-        force -= f;
-        torque -= ai * nxft;
-        history[c] = ft;
-        contacts.normal[c] = nrm;
-        status[c] = sliding ? ContactStatus::sliding : ContactStatus::sticking;
-        f_out[c] = f;
-        if (!wall) {
-            contacts.torque_j[c] = -aj * nxft;
-        }
-        const bool j_free = !wall && grains.inverse_mass[j] > 0.0;
-        if (!j_free && i_free) {
-            boundary_work -= f.dot(vcj) * ctx.elapsed;
-        } else if (j_free && !i_free) {
-            boundary_work += f.dot(vci) * ctx.elapsed;
+        if (sums.boundary_work != 0.0) {
+            a.boundary_work[i] += sums.boundary_work;
         }
     }
-    grains.force[i] = force;
-    grains.torque[i] = torque;
-    grains.dissipated[i] += dissipated;
-    grains.boundary_work[i] += boundary_work;
 }
 
 } // namespace grains

@@ -29,6 +29,12 @@ bool finite_spin(double w) {
 bool finite_spin(const Vec<3>& w) {
     return w.allFinite();
 }
+bool same_spin(double a, double b) {
+    return a == b;
+}
+bool same_spin(const Vec<3>& a, const Vec<3>& b) {
+    return a.x() == b.x() && a.y() == b.y() && a.z() == b.z();
+}
 
 } // namespace
 
@@ -47,19 +53,17 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
     grains_.body.resize(n);
     grains_.inverse_mass.resize(n);
     grains_.inverse_inertia.resize(n);
-    grains_.weight.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         grains_.sphere[i].radius = 0.5 * scene.grains.diameter[i];
         const bool fixed = scene.grains.fixed[i] != 0;
         grains_.inverse_mass[i] = fixed ? 0.0 : 1.0 / scene.grains.mass[i];
         grains_.inverse_inertia[i] = fixed ? 0.0 : 1.0 / scene.grains.inertia[i];
-        grains_.weight[i] =
-            fixed ? Vec<D>(Vec<D>::Zero()) : Vec<D>(scene.grains.mass[i] * scene.gravity);
     }
     grains_.force.assign(n, Vec<D>::Zero());
     grains_.torque.assign(n, zero_spin<D>());
     grains_.dissipated.assign(n, 0.0);
     grains_.boundary_work.assign(n, 0.0);
+    grains_.loaded_as_second.assign(n, 0);
 }
 
 template <int D>
@@ -80,6 +84,7 @@ void MolecularDynamics<D>::start(State<D>& state) {
         b.v = b.v_end = state.velocity[i];
         b.w = b.w_end = state.angular_velocity[i];
     }
+    grains_.orientation_step.assign(state.size(), 0);
     rebuild(state);
     evaluate_forces(state, /*elapsed=*/0.0);
     synchronise(state);
@@ -112,9 +117,12 @@ template <int D>
 void MolecularDynamics<D>::update(State<D>& state) {
     const double dt = model_.timestep;
     // Velocity Verlet: a half kick after the first evaluation, then the two half kicks between
-    // two evaluations fused into one.
+    // two evaluations fused into one. Gravity is added here as an acceleration, not by the
+    // contact loop as a force (one array less to stream through every step).
     const double kick = started_ ? dt : 0.5 * dt;
+    const double half = 0.5 * dt;
     started_ = true;
+    const Vec<D> g = scene_.gravity;
     const std::size_t n = grains_.body.size();
     double max2 = 0.0;
     std::size_t bad = n;
@@ -129,21 +137,25 @@ void MolecularDynamics<D>::update(State<D>& state) {
             Vec<D> force;
             Spin<D> torque;
             total_force(i, force, torque);
-            grains_.force[i] = force; // the total, for the divergence message
-            const double inverse_inertia = grains_.inverse_inertia[i];
-            b.v += (kick * inverse_mass) * force;
-            b.w += (kick * inverse_inertia) * torque;
-            b.v_end = b.v + (0.5 * dt * inverse_mass) * force;
-            b.w_end = b.w + (0.5 * dt * inverse_inertia) * torque;
-            // More than a diameter in one step, or anything not finite, is a divergence.
+            const Vec<D> a = inverse_mass * force + g;
+            const Spin<D> alpha = grains_.inverse_inertia[i] * torque;
+            const Spin<D> w = b.w + kick * alpha;
+            if (!same_spin(w, b.w)) {
+                catch_up_orientation(state, i);
+                b.w = w;
+            }
+            b.v += kick * a;
+            b.v_end = b.v + half * a;
+            b.w_end = b.w + half * alpha;
+            // More than a diameter in one step, or anything not finite, is a divergence (a
+            // non-finite force makes v non-finite, and the comparison is false for a NaN).
             const double d = 2.0 * grains_.sphere[i].radius;
-            if (!finite<D>(force) || !finite_spin(b.w) || !((b.v * dt).squaredNorm() <= d * d)) {
+            if (!finite_spin(b.w) || !((b.v * dt).squaredNorm() <= d * d)) {
                 bad = std::min(bad, i);
             }
         }
         Vec<D>& x = grains_.sphere[i].x;
         x += dt * b.v;
-        state.orientation[i] = rotated(state.orientation[i], b.w, dt);
         max2 = std::max(max2, (x - list_.reference()[i]).squaredNorm());
     }
     max_displacement2_ = max2;
@@ -156,11 +168,14 @@ template <int D>
 void MolecularDynamics<D>::check_divergence(const State<D>& state, std::size_t i) const {
     const MdBody<D>& b = grains_.body[i];
     const double radius = grains_.sphere[i].radius;
-    const Vec<D>& force = grains_.force[i];
+    Vec<D> force;
+    Spin<D> torque;
+    total_force(i, force, torque);
+    force += scene_.grains.mass[i] * scene_.gravity;
     throw RunFailure(
         "md diverged at step " + std::to_string(step_ + 1) +
         " (t = " + six_digits(state.time + model_.timestep) + "): grain " + std::to_string(i) +
-        (finite<D>(force)
+        (finite<D>(force) && finite_spin(torque)
              ? " would move by " + six_digits(b.v.norm() * model_.timestep / (2 * radius)) +
                    " diameters in one step (|F| = " + six_digits(force.norm()) + ")"
              : " has a non-finite force") +
@@ -168,16 +183,28 @@ void MolecularDynamics<D>::check_divergence(const State<D>& state, std::size_t i
 }
 
 template <int D>
-void MolecularDynamics<D>::synchronise(State<D>& state) const {
+void MolecularDynamics<D>::catch_up_orientation(State<D>& state, std::size_t i) {
+    const std::uint64_t steps = step_ - grains_.orientation_step[i];
+    if (steps > 0) {
+        state.orientation[i] = rotated(state.orientation[i], grains_.body[i].w,
+                                       static_cast<double>(steps) * model_.timestep);
+        grains_.orientation_step[i] = step_;
+    }
+}
+
+template <int D>
+void MolecularDynamics<D>::synchronise(State<D>& state) {
     const double half = 0.5 * model_.timestep;
     for (std::size_t i = 0; i < grains_.body.size(); ++i) {
+        catch_up_orientation(state, i);
         const MdBody<D>& b = grains_.body[i];
         state.position[i] = grains_.sphere[i].x;
-        if (started_) {
+        const double inverse_mass = grains_.inverse_mass[i];
+        if (started_ && inverse_mass > 0.0) {
             Vec<D> force;
             Spin<D> torque;
             total_force(i, force, torque);
-            state.velocity[i] = b.v + (half * grains_.inverse_mass[i]) * force;
+            state.velocity[i] = b.v + half * (inverse_mass * force + scene_.gravity);
             state.angular_velocity[i] = b.w + (half * grains_.inverse_inertia[i]) * torque;
         } else {
             state.velocity[i] = b.v;
@@ -260,11 +287,17 @@ template <int D>
 void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed) {
     const std::size_t n = state.size();
     const MdStepContext ctx{model_.timestep, elapsed, model_.friction, model_.kn, model_.kt};
+    std::fill(grains_.loaded_as_second.begin(), grains_.loaded_as_second.end(), 0);
+    const MdLoopArrays<D> arrays(scene_, state, grains_, contacts_, list_);
+    // Blocks of grains, so that the arrays' addresses are read once per block, not per grain.
+    constexpr std::size_t block = 256;
+    const std::size_t blocks = (n + block - 1) / block;
     auto run = [&]<NormalLaw Law, bool Cohesive>() {
 #pragma omp parallel for schedule(static) if (n >= parallel_threshold)
-        for (std::size_t i = 0; i < n; ++i) {
-            contact_forces_of<D, Law, Cohesive>(static_cast<std::uint32_t>(i), scene_, state, ctx,
-                                                grains_, contacts_, list_);
+        for (std::size_t b = 0; b < blocks; ++b) {
+            contact_forces<D, Law, Cohesive>(
+                static_cast<std::uint32_t>(b * block),
+                static_cast<std::uint32_t>(std::min(n, (b + 1) * block)), ctx, arrays);
         }
     };
     const bool cohesive = model_.cohesion > 0.0;
@@ -280,11 +313,15 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
 template <int D>
 void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const {
     // Grain i's own share, summed by the contact loop, then the shares of the contacts where it
-    // is the second body, in ascending contact order. Most candidates of a Verlet list are open:
-    // their status (one byte a contact, an array that stays in cache) is read first, so that
-    // only touching contacts fetch their force and torque (48 bytes each, scattered).
+    // is the second body, in ascending contact order. A grain that is the second body of no
+    // touching contact (the usual case in a gas) has nothing to gather. Otherwise most of its
+    // candidates are still open: their status (one byte a contact) is read first, so that only
+    // touching contacts fetch their force and torque (48 bytes each, scattered).
     force = grains_.force[i];
     torque = grains_.torque[i];
+    if (grains_.loaded_as_second[i] == 0) {
+        return;
+    }
     const std::span<const Vec<D>> f = list_.network().force();
     const std::span<const ContactStatus> status = list_.network().status();
     for (std::uint32_t k = list_.j_first[i]; k < list_.j_first[i + 1]; ++k) {

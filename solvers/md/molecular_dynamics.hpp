@@ -13,6 +13,13 @@
 // actual displacement). Spheres have isotropic inertia: no gyroscopic term. Fixed grains move
 // with their imposed velocity; walls with theirs.
 //
+// Orientations: nothing in md's forces depends on them (spheres and disks), and a grain's spin
+// changes only when a torque acts on it. Its orientation is therefore integrated lazily, as ed
+// does: q is brought up to date, q ← exp(ω K Δt/2) ⊗ q over the K steps since the spin last
+// changed (the same rotation as K steps of one Δt, up to round-off), when the spin is about to
+// change and at every output instant. In a gas most grains fly free most of the time, and the
+// per-step quaternion product was about 15 % of a step.
+//
 // Contacts: the neighbour search lists the pairs within a Verlet skin s (md.skin); they are the
 // edges of the contact network, rebuilt when a grain (or a wall) has moved by more than s/2 since
 // the last rebuild, so that no pair can come into contact unseen. The tangential history
@@ -59,7 +66,8 @@ class MolecularDynamics final : public Method<D> {
     void total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const;
     void update(State<D>& state);
     void check_divergence(const State<D>& state, std::size_t bad) const;
-    void synchronise(State<D>& state) const;
+    void catch_up_orientation(State<D>& state, std::size_t i);
+    void synchronise(State<D>& state);
     double elastic_energy(const State<D>& state) const;
 
     const Scene<D>& scene_;
