@@ -114,6 +114,30 @@ void MolecularDynamics<D>::advance(State<D>& state, double until) {
 }
 
 template <int D>
+inline void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const {
+    // Grain i's own share, summed by the contact loop, then the shares of the contacts where it
+    // is the second body, in ascending contact order. A grain that is the second body of no
+    // touching contact (the usual case in a gas) has nothing to gather. Otherwise most of its
+    // candidates are still open: their status (one byte a contact) is read first, so that only
+    // touching contacts fetch their force and torque (48 bytes each, scattered).
+    force = grains_.force[i];
+    torque = grains_.torque[i];
+    if (grains_.loaded_as_second[i] == 0) {
+        return;
+    }
+    const std::span<const Vec<D>> f = list_.network().force();
+    const std::span<const ContactStatus> status = list_.network().status();
+    for (std::uint32_t k = list_.j_first[i]; k < list_.j_first[i + 1]; ++k) {
+        const std::uint32_t c = list_.j_contacts[k];
+        if (status[c] == ContactStatus::open) {
+            continue;
+        }
+        force += f[c];
+        torque += contacts_.torque_j[c];
+    }
+}
+
+template <int D>
 void MolecularDynamics<D>::update(State<D>& state) {
     const double dt = model_.timestep;
     // Velocity Verlet: a half kick after the first evaluation, then the two half kicks between
@@ -148,9 +172,11 @@ void MolecularDynamics<D>::update(State<D>& state) {
             b.v_end = b.v + half * a;
             b.w_end = b.w + half * alpha;
             // More than a diameter in one step, or anything not finite, is a divergence (a
-            // non-finite force makes v non-finite, and the comparison is false for a NaN).
+            // non-finite force makes v non-finite, |ω|² is infinite or NaN with any component of
+            // ω, and the comparisons are false for a NaN).
             const double d = 2.0 * grains_.sphere[i].radius;
-            if (!finite_spin(b.w) || !((b.v * dt).squaredNorm() <= d * d)) {
+            if (!(squared_norm(b.w) < std::numeric_limits<double>::infinity()) ||
+                !((b.v * dt).squaredNorm() <= d * d)) {
                 bad = std::min(bad, i);
             }
         }
@@ -307,30 +333,6 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
     } else {
         cohesive ? run.template operator()<NormalLaw::hertz, true>()
                  : run.template operator()<NormalLaw::hertz, false>();
-    }
-}
-
-template <int D>
-void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const {
-    // Grain i's own share, summed by the contact loop, then the shares of the contacts where it
-    // is the second body, in ascending contact order. A grain that is the second body of no
-    // touching contact (the usual case in a gas) has nothing to gather. Otherwise most of its
-    // candidates are still open: their status (one byte a contact) is read first, so that only
-    // touching contacts fetch their force and torque (48 bytes each, scattered).
-    force = grains_.force[i];
-    torque = grains_.torque[i];
-    if (grains_.loaded_as_second[i] == 0) {
-        return;
-    }
-    const std::span<const Vec<D>> f = list_.network().force();
-    const std::span<const ContactStatus> status = list_.network().status();
-    for (std::uint32_t k = list_.j_first[i]; k < list_.j_first[i + 1]; ++k) {
-        const std::uint32_t c = list_.j_contacts[k];
-        if (status[c] == ContactStatus::open) {
-            continue;
-        }
-        force += f[c];
-        torque += contacts_.torque_j[c];
     }
 }
 

@@ -63,7 +63,8 @@ class MolecularDynamics final : public Method<D> {
     void rebuild(State<D>& state);
     void set_contact_parameters(const State<D>& state);
     void evaluate_forces(const State<D>& state, double elapsed);
-    void total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const;
+    // Inlined into the update loop (GCC's heuristics left it a call per grain).
+    [[gnu::always_inline]] void total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const;
     void update(State<D>& state);
     void check_divergence(const State<D>& state, std::size_t bad) const;
     void catch_up_orientation(State<D>& state, std::size_t i);
