@@ -14,7 +14,26 @@
 //
 // These closed forms are for the "h back to 0" end of contact; a law that ends the contact
 // when the total force vanishes has other ones (see the md method's documentation).
+//
+// Time-stepped dashpot (docs/theory/linear-dashpot.md, "The dashpot in a time-stepped run").
+// Velocity Verlet applies the force sampled at t_k over the kick window [t_k − Δt/2, t_k + Δt/2].
+// The dashpot force α ḣ jumps from 0 to α u where the contact starts and back to 0 where it
+// ends; sampled as it is, its first and last samples act over whole windows whatever part of them
+// the contact covers, an impulse error α u (φ − 1/2) Δt at each end (φ the phase of the end within
+// a step) and a first-order error of e_N. Its exact impulse over a window is α times the change of
+// h⁺ across the part of the window in contact, α [h⁺(t_k + Δt/2) − h⁺(t_k − Δt/2)]; md applies it
+// as the force α ḣ_w, ḣ_w that change divided by Δt (dashpot_rate), with the overlaps at the
+// window's bounds taken from the pair's own quadratic motion about the sample,
+//     h̃(s) = h + ḣ s + ḧ s²/2,   ḧ = −(K_N h + α ḣ)/m*,
+// and, at the first sample, from the start: the pair was in free flight at speed u = ḣ until
+// t_s = t_k − h/u (exact: the samples before had no contact force), then decelerated by the
+// dashpot at the rate α u/m*, so that h(t_k + Δt/2) = u s (1 − α s/2m*), s = t_k + Δt/2 − t_s.
+// Inside a contact (h̃ > 0 at both bounds) the rate is ḣ itself. A sample whose h̃(t_k + Δt) ≤ 0
+// (the contact ends before the next sample) takes the rest of the impulse, −α h̃⁺(t_k − Δt/2);
+// it is then `ended`, and a sample still in contact after it counts its window from h⁺ = 0.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 
@@ -55,6 +74,72 @@ inline double collision_duration(double reduced_mass, double kn, double alpha) {
 
 inline double reduced_mass(double mi, double mj) {
     return mi * mj / (mi + mj);
+}
+
+// Where a sample stands in its contact, carried from one sample to the next.
+enum class DashpotPhase : std::uint8_t {
+    inside = 0,  // the previous window ended inside the contact (or no previous sample)
+    started = 1, // the previous sample was the first of the contact
+    ended = 2,   // the previous sample took the dashpot impulse up to the predicted end
+};
+
+// h(t_k + Δt/2) at the first sample of a contact that started within the last step, overlap
+// 0 < h ≤ ḣ Δt, free-flight approach speed ḣ > 0 (see the header), for the dashpot deceleration
+// rate g = α/m*: s = h/ḣ + Δt/2 ≤ 3Δt/2 since the start, and u s (1 − g s/2), which peaks at
+// s = 1/g, is increasing there for Δt ≤ τ_c/10 (g Δt ≤ 0.63); s is capped at 1/g beyond.
+inline double first_window_overlap(double h, double hdot, double g, double dt) {
+    const double s = (h + 0.5 * hdot * dt) / hdot;
+    const double capped = g > 0.0 ? std::min(s, 1.0 / g) : s;
+    return hdot * capped * (1.0 - 0.5 * g * capped);
+}
+
+// ḣ at the second sample of a contact: the first sample's force is its window's impulse over Δt,
+// not the force at t_k, so that the end-of-step estimate v_{k+1/2} + F_k Δt/2m, which assumes F_k
+// goes on, is off by a first-order amount; the pair's own acceleration at overlap h is used
+// instead, ḣ = ḣ_{k+1/2} − (Δt/2)(K_N h + α ḣ_{k+1/2})/m*, from the half-step rate hdot_half.
+inline double second_sample_rate(double h, double hdot_half, double kn, double alpha,
+                                 double inverse_reduced_mass, double dt) {
+    return hdot_half - 0.5 * dt * inverse_reduced_mass * (kn * h + alpha * hdot_half);
+}
+
+struct DashpotRate {
+    double rate;        // ḣ_w: the dashpot force is α ḣ_w
+    DashpotPhase phase; // for the next sample
+    bool inside;        // the window lies inside the contact: ḣ_w = ḣ
+};
+
+// The dashpot rate ḣ_w of a sample of a contact at overlap h > 0, rate ḣ (see the header): the
+// first sample of the contact (`first`), or one after a sample of the given phase. A sample deeper
+// than 2 |ḣ| Δt is inside the contact at both bounds of its window and at t_k + Δt, and costs a
+// comparison: |ḧ| Δt² ≤ (ω₀Δt)² h + 2ζω₀Δt |ḣ| Δt < h/4 + |ḣ| Δt for Δt ≤ τ_c/10, so that
+// h̃(Δt) > 7h/8 − 3|ḣ| Δt/2 > 0 (a larger step, allowed by [md] allow_large_timestep, may take
+// a sample near an end for an inside one: md's plain sampling there).
+inline DashpotRate dashpot_rate(double h, double hdot, double kn, double alpha,
+                                double inverse_reduced_mass, double dt, DashpotPhase previous,
+                                bool first) {
+    const double g = alpha * inverse_reduced_mass;
+    if (first) {
+        if (hdot > 0.0 && h <= hdot * dt) {
+            return {first_window_overlap(h, hdot, g, dt) / dt, DashpotPhase::started, false};
+        }
+        // Not a start from free flight within the last step (an initial overlap, a grazing
+        // contact already separating): the window is taken about the sample alone.
+        previous = DashpotPhase::inside;
+    }
+    if (previous == DashpotPhase::inside && h > 2.0 * std::abs(hdot) * dt) {
+        return {hdot, DashpotPhase::inside, true};
+    }
+    const double hddot = -inverse_reduced_mass * (kn * h + alpha * hdot);
+    auto overlap = [&](double s) { return h + s * (hdot + 0.5 * hddot * s); };
+    const double lower = previous == DashpotPhase::ended ? 0.0 : std::max(overlap(-0.5 * dt), 0.0);
+    if (overlap(dt) <= 0.0) {
+        return {-lower / dt, DashpotPhase::ended, false};
+    }
+    const double upper = std::max(overlap(0.5 * dt), 0.0);
+    if (previous != DashpotPhase::ended && lower > 0.0 && upper > 0.0) {
+        return {hdot, DashpotPhase::inside, true}; // h̃(Δt/2) − h̃(−Δt/2) = ḣ Δt
+    }
+    return {(upper - lower) / dt, DashpotPhase::inside, false};
 }
 
 } // namespace grains::linear_dashpot

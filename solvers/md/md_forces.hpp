@@ -8,7 +8,7 @@
 //   velocity   u = v_j − v_i − (a_j ω_j + a_i ω_i) × n   of j relative to i at the contact point
 //              (two of them: the half-step velocities move the spring, the end-of-step
 //              estimates drive the dashpot, see MdBody), ḣ = −u·n, u_t = u − (u·n) n
-//   normal     linear: F_N^e = k_n h,          F_N^v = α_c ḣ           (α_c = ζ 2√(m* k_n))
+//   normal     linear: F_N^e = k_n h,          F_N^v = α_c ḣ_w         (α_c = ζ 2√(m* k_n))
 //              Hertz:  F_N^e = k_c h^{3/2},     F_N^v = α_c h^{1/4} ḣ   (α_c = c √(m* k_c))
 //              cohesion (2D): F^C = −γ √(d* h)   (conservative: part of the elastic force)
 //   tangential F_T ← transport(F_T) − k_t u_t Δt, k_t = K_T (linear) or k_t,c √h (Mindlin),
@@ -17,11 +17,20 @@
 //              τ_i = −a_i n × F_T,  τ_j = −a_j n × F_T.
 // The contact lasts while h > 0 (the force may be slightly attractive at its end): the
 // closed forms of laws/linear_dashpot.hpp and the mapping of laws/hertz_damping.hpp are for that
-// convention.
+// convention. ḣ_w is the linear dashpot's rate over the sample's kick window
+// (linear_dashpot::dashpot_rate): ḣ inside a contact; at its first and last samples the change of
+// h⁺ across the part of the window in contact, over Δt, so that the dashpot's impulse does not
+// depend on where the contact starts and ends between steps (else a first-order error of e_N).
+// It needs the pair's 1/m* and where the previous sample stood (MdContacts); the second sample
+// of a contact takes ḣ from its half-step velocity and its own acceleration, the end-of-step
+// estimate being spoilt by the first sample's window force. The Hertz dashpot vanishes with
+// h^{1/4} at both ends and is sampled as it is (docs/theory/linear-dashpot.md, measured there).
 //
-// Energies. Dissipation: α ḣ² Δt (viscous, with the Hertz factor h^{1/4}) and, when the Coulomb
-// projection acts, the friction work ‖F_T‖ times the plastic slip ‖F_T^trial − F_T‖/k_t. Work
-// of the boundary (walls and fixed grains, whose motion is imposed): −f·v_j^c Δt for a contact
+// Energies. Dissipation: α ḣ² Δt (viscous, with the Hertz factor h^{1/4}; at the linear dashpot's
+// end samples α ḣ_w ḣ_mid Δt, ḣ_mid the rate at the middle of the kick, from the half-step rate
+// and the contact's own normal force: the window force changes ḣ by up to 2ζω₀Δt) and, when the
+// Coulomb projection acts, the friction work ‖F_T‖ times the plastic slip ‖F_T^trial − F_T‖/k_t.
+// Work of the boundary (walls and fixed grains, whose motion is imposed): −f·v_j^c Δt for a contact
 // of a free grain i with a boundary body j (f·v_i^c Δt when the boundary body is i). Each contact
 // adds them to grain i's accumulators, so the totals are sums in a fixed order whatever the
 // threads. The elastic energy is a function of the configuration, computed at output instants
@@ -37,6 +46,7 @@
 #include "core/scene.hpp"
 #include "core/verlet_list.hpp"
 #include "laws/coulomb.hpp"
+#include "laws/linear_dashpot.hpp"
 #include "laws/tangential_history.hpp"
 
 #include <array>
@@ -98,6 +108,8 @@ struct MdContacts {
     std::vector<Vec<D>> normal;               // (m) n of the last evaluation, carried
     std::vector<Spin<D>> torque_j;            // (m) τ_j of the last evaluation
     std::vector<double> overlap;              // (m) h of the last evaluation, carried (Hertz only)
+    std::vector<double> inverse_reduced_mass; // (m) 1/m* (linear law only)
+    std::vector<std::uint8_t> dashpot_phase;  // (m) linear_dashpot::DashpotPhase, carried (linear)
 };
 
 struct MdStepContext {
@@ -136,6 +148,8 @@ struct MdLoopArrays {
     const double* tangential_stiffness;
     double* overlap;
     const double* cohesion;
+    const double* inverse_reduced_mass;
+    std::uint8_t* dashpot_phase;
     const Wall<D>* walls;
     const Vec<D>* wall_point;
 
@@ -153,7 +167,9 @@ struct MdLoopArrays {
           normal_stiffness(contacts.normal_stiffness.data()),
           tangential_stiffness(contacts.tangential_stiffness.data()),
           overlap(contacts.overlap.data()), cohesion(contacts.cohesion.data()),
-          walls(scene.walls.data()), wall_point(state.wall_point.data()) {}
+          inverse_reduced_mass(contacts.inverse_reduced_mass.data()),
+          dashpot_phase(contacts.dashpot_phase.data()), walls(scene.walls.data()),
+          wall_point(state.wall_point.data()) {}
 };
 
 // What a touching contact adds to its first grain i.
@@ -195,7 +211,7 @@ inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, 
     const Vec<D> ut = u - u.dot(nrm) * nrm;
     const Vec<D> u_end =
         (vj_end - cross(wj_end, nrm) * aj) - (bi.v_end + cross(bi.w_end, nrm) * ai);
-    const double hdot = -u_end.dot(nrm);
+    double hdot = -u_end.dot(nrm);
     const bool was_open = a.status[c] == ContactStatus::open;
 
     // Normal force.
@@ -213,15 +229,40 @@ inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, 
         kt = a.tangential_stiffness[c] * std::sqrt(0.5 * (h + h_before));
         a.overlap[c] = h;
     }
-    double damping = a.damping[c];
-    if constexpr (Law == NormalLaw::hertz) {
-        damping *= std::sqrt(std::sqrt(h));
-    }
-    const double fv = damping * hdot;
-    sums.dissipated += fv * hdot * ctx.elapsed;
     double fc = 0.0;
     if constexpr (Cohesive) {
         fc = -a.cohesion[c] * std::sqrt(h);
+    }
+    double damping = a.damping[c];
+    double fv;
+    if constexpr (Law == NormalLaw::hertz) {
+        damping *= std::sqrt(std::sqrt(h));
+        fv = damping * hdot;
+        sums.dissipated += fv * hdot * ctx.elapsed;
+    } else {
+        fv = 0.0;
+        if (damping > 0.0) {
+            using linear_dashpot::DashpotPhase;
+            const auto previous = static_cast<DashpotPhase>(a.dashpot_phase[c]);
+            const double inverse_m = a.inverse_reduced_mass[c];
+            const double hdot_half = -u.dot(nrm);
+            if (!was_open && previous == DashpotPhase::started) {
+                hdot = linear_dashpot::second_sample_rate(h, hdot_half, ctx.kn, damping, inverse_m,
+                                                          ctx.dt);
+            }
+            const linear_dashpot::DashpotRate w = linear_dashpot::dashpot_rate(
+                h, hdot, ctx.kn, damping, inverse_m, ctx.dt, previous, was_open);
+            fv = damping * w.rate;
+            if (w.inside) {
+                sums.dissipated += fv * hdot * ctx.elapsed;
+            } else {
+                const double hdot_mid = hdot_half - 0.5 * ctx.dt * inverse_m * (fe + fv + fc);
+                sums.dissipated += fv * hdot_mid * ctx.elapsed;
+            }
+            if (w.phase != previous) {
+                a.dashpot_phase[c] = static_cast<std::uint8_t>(w.phase);
+            }
+        }
     }
 
     // Tangential spring: carried with the pair, incremented, bounded by Coulomb.

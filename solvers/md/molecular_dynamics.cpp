@@ -254,6 +254,8 @@ void MolecularDynamics<D>::rebuild(State<D>& state) {
     list_.network().carry(contacts_.torque_j, zero_spin<D>());
     if (model_.law == NormalLaw::hertz) {
         list_.network().carry(contacts_.overlap, 0.0);
+    } else {
+        list_.network().carry(contacts_.dashpot_phase, std::uint8_t{0});
     }
     set_contact_parameters(state);
     max_displacement2_ = 0.0;
@@ -268,6 +270,7 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
     const MdModel<D>& md = model_;
     const bool hertz = md.law == NormalLaw::hertz;
     c.damping.resize(m);
+    c.inverse_reduced_mass.resize(hertz ? 0 : m);
     c.normal_stiffness.resize(hertz ? m : 0);
     c.tangential_stiffness.resize(hertz ? m : 0);
     c.cohesion.resize(md.cohesion > 0.0 ? m : 0);
@@ -296,6 +299,7 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
         const double m_star = 1.0 / inverse_mass_sum; // a fixed body has 1/m = 0
         if (!hertz) {
             c.damping[k] = md.damping_ratio * 2.0 * std::sqrt(m_star * md.kn);
+            c.inverse_reduced_mass[k] = inverse_mass_sum;
         } else {
             const hertz_mindlin::PairStiffness s =
                 hertz_mindlin::pair_stiffness(md.grain_material, other, r_star);

@@ -235,86 +235,93 @@ TEST_CASE("md collision: oblique sliding impact of unequal grains, lever arms",
     check_oblique(load<3>("collision/oblique_3d.toml"));
 }
 
-// Velocity Verlet is second order for a smooth force; the contact force is continuous in its
-// elastic part only, and the dashpot's switch-on and switch-off errors cancel to first order
-// when the contact lasts a whole number of steps with its start where this scene puts it. The
-// error of e_N = 0.5 is then C Δt² (1 + O(ω₀Δt)), ω₀Δt = π/50 ≈ 0.06 at τ_c/50: the ratio of
-// the errors at τ_c/50 and τ_c/100 is 4 within a few per cent (measured 4.06 in 2D and in 3D);
-// the band [3.75, 4.25] is ±6 %, the size of the next-order term.
-TEST_CASE("md collision: the e_N error is second order in the time step at tau_c/50",
-          "[solvers][md][validation]") {
-    auto ratio = [&]<int D>(const std::string& file) {
-        const LinearImpact<D> coarse = measure_impact(load<D>(file, {"md.timestep_fraction=0.02"}));
-        const LinearImpact<D> fine = measure_impact(load<D>(file, {"md.timestep_fraction=0.01"}));
-        const double e = 0.5;
-        const double coarse_error = coarse.restitution - e, fine_error = fine.restitution - e;
-        INFO(file << ": e_N error " << coarse_error / e << " at τ_c/50, " << fine_error / e
-                  << " at τ_c/100");
-        CHECK(std::abs(coarse_error / e) < 2e-3);
-        CHECK(coarse_error / fine_error > 3.75);
-        CHECK(coarse_error / fine_error < 4.25);
-    };
-    ratio.template operator()<2>("collision/equal_2d.toml");
-    ratio.template operator()<3>("collision/equal_3d.toml");
+// The range of the relative e_N error of two equal grains (equal_2d/3d.toml) at e_N = e and
+// Δt = τ_c/steps as the contact start moves across one step, over `phases` phases.
+struct ErrorRange {
+    double lo = 1.0, hi = -1.0;
+    double spread() const { return hi - lo; }
+    double largest() const { return std::max(-lo, hi); }
+};
+template <int D>
+ErrorRange phase_errors(double e, double steps, int phases) {
+    const std::string file = D == 2 ? "collision/equal_2d.toml" : "collision/equal_3d.toml";
+    const Scene<D> base = load<D>(file);
+    const double dt = duration_of(base.grains.mass[0] / 2, base.law.kn, e) / steps;
+    const char* tail = D == 2 ? ", 0.0]" : ", 0.0, 0.0]";
+    ErrorRange r;
+    for (int p = 0; p < phases; ++p) {
+        char timestep[64], position[96];
+        std::snprintf(timestep, sizeof timestep, "md.timestep=%.17g", dt);
+        std::snprintf(position, sizeof position, "grain.1.position=[%.17g%s",
+                      0.5 + 100.0 * dt + dt * p / phases, tail);
+        const std::string first = std::string("grain.0.position=[-0.5") + tail;
+        const LinearImpact<D> impact =
+            measure_impact(load<D>(file, {timestep, restitution_override(e), first, position}));
+        r.lo = std::min(r.lo, impact.restitution / e - 1.0);
+        r.hi = std::max(r.hi, impact.restitution / e - 1.0);
+    }
+    return r;
 }
 
-// Known defect of md (validation/md/collision/README.md): the dashpot force α_N ḣ jumps from 0
-// to α_N u at the first step in contact and back to 0 after the last, and velocity Verlet
-// applies each step's force over a whole step: the impulse is off by α_N u (φ − 1/2) Δt, φ the
-// fraction of the step at which the contact starts (or ends). The error of e_N is first order
-// in Δt; at τ_c/Δt = 50.5, e_N = 0.5, it ranges over [−1.6 %, +1.3 %] as the start moves
-// across one step. This case asks for the issue's 0.5 % at every phase; it fails while md has
-// the defect ([!shouldfail]: Catch2 reports it as passing while it fails, and as failing once
-// md is fixed, so that the tag is then removed).
-TEST_CASE("md collision: e_N within 0.5 % whatever the phase of the contact start (known "
-          "defect)",
-          "[solvers][md][validation][!shouldfail]") {
-    const Scene<2> base = load<2>("collision/equal_2d.toml");
-    const double m_star = base.grains.mass[0] / 2;
-    const double dt = duration_of(m_star, base.law.kn, base.law.restitution) / 50.5;
-    char timestep[64];
-    std::snprintf(timestep, sizeof timestep, "md.timestep=%.17g", dt);
-    double worst = 0.0;
-    for (int k = 0; k < 16; ++k) {
-        char position[96];
-        std::snprintf(position, sizeof position, "grain.1.position=[%.17g, 0.0]",
-                      0.5 + 100.0 * dt + dt * k / 16.0);
-        const LinearImpact<2> r = measure_impact(load<2>(
-            "collision/equal_2d.toml", {timestep, "grain.0.position=[-0.5, 0.0]", position}));
-        worst = std::max(worst, relative_error(r.restitution, 0.5));
+// The dashpot force α_N ḣ jumps from 0 to α_N u where the contact starts and back to 0 where it
+// ends; sampled as it is, the impulse would be off by α_N u (φ − 1/2) Δt at each end, φ the
+// fraction of the step at which the contact starts (or ends): a first-order error of e_N, over
+// [−1.6 %, +1.3 %] at τ_c/Δt = 50.5, e_N = 0.5, as the start moves across one step. md gives the
+// dashpot its window's impulse at the end samples (laws/linear_dashpot.hpp): the error is then
+// second order at every phase (validation/md/collision/README.md). The issue's 0.5 % at 16 phases
+// of the contact start, τ_c/Δt = 50.5 (the most the automatic step gives any pair), 2D and 3D.
+// Measured: largest |error| 0.35 % for e_N = 0.1, 0.16 % for 0.5, 0.064 % for 0.9, 0.048 % for 1.
+TEST_CASE("md collision: e_N within 0.5 % whatever the phase of the contact start",
+          "[solvers][md][validation]") {
+    for (double e : restitutions) {
+        const ErrorRange r2 = phase_errors<2>(e, 50.5, 16);
+        const ErrorRange r3 = phase_errors<3>(e, 50.5, 16);
+        INFO("e_N = " << e << ": error in [" << r2.lo << ", " << r2.hi << "] (2D), [" << r3.lo
+                      << ", " << r3.hi << "] (3D)");
+        CHECK(r2.largest() < 5e-3);
+        CHECK(r3.largest() < 5e-3);
     }
-    INFO("largest e_N error over the phases of the contact start: " << worst);
-    CHECK(worst < 5e-3);
+}
+
+// Velocity Verlet is second order for a smooth force; the contact force is continuous in its
+// elastic part only (the kink of k_n h⁺ costs O(Δt²)), and the dashpot's window makes its
+// impulse exact to O(Δt²) at both ends of a contact whatever their phases. The error of e_N is
+// then C(φ) Δt², with a coefficient that depends on where the contact starts and ends between
+// steps (for e_N = 0.5 at τ_c/50.5 from −1.6e-3 to −3.1e-4), so that its envelope over the
+// phases — the largest |error| over 16 phases — is what falls by 4 when Δt halves (τ_c/50.5 to
+// τ_c/100.5, whole steps apart from half a step, as the automatic step of a second pair kind
+// may be; (100.5/50.5)² = 3.96): measured 3.9 in 2D and 3D. The band [3.5, 4.5] allows the next
+// order, O(ω₀Δt) ≈ 6 %, and the sampling of the envelope's extreme (it sits next to the jump where
+// the start crosses a sample: 16 phases find it to a few per cent).
+TEST_CASE("md collision: the e_N error is second order in the time step at every phase",
+          "[solvers][md][validation]") {
+    auto ratio = [&]<int D>() {
+        const ErrorRange coarse = phase_errors<D>(0.5, 50.5, 16);
+        const ErrorRange fine = phase_errors<D>(0.5, 100.5, 16);
+        INFO(D << "D: largest e_N error " << coarse.largest() << " at τ_c/50.5, " << fine.largest()
+               << " at τ_c/100.5");
+        CHECK(coarse.largest() < 2e-3);
+        CHECK(coarse.largest() / fine.largest() > 3.5);
+        CHECK(coarse.largest() / fine.largest() < 4.5);
+    };
+    ratio.template operator()<2>();
+    ratio.template operator()<3>();
 }
 
 // The table of validation/md/collision/README.md: the range of the e_N error as the contact
 // start moves across one step (64 phases), at whole and half-integer τ_c/Δt. Its assertions
-// say what the table shows: for e_N = 0.5 the range halves when Δt halves (first order, the
-// dashpot's switch-on and switch-off); for e_N = 1 (no dashpot) it falls by 4 (second order,
-// the kink of k_n h⁺). Bands ±20 %: the 64 phases sample the extremes to ≈ 1 %, and the next
-// order adds O(ω₀Δt) ≈ 6 %.
+// say what the table shows: for e_N = 0.5 (the dashpot's window) and for e_N = 1 (no dashpot:
+// the kink of k_n h⁺) the range falls by 4 when Δt halves (second order; the dashpot sampled
+// as it is made it first order, 2). Bands ±20 %: the 64 phases sample the extremes to ≈ 1 %, and
+// the next order adds O(ω₀Δt) ≈ 6 %.
 TEST_CASE("md collision: e_N error over the phases of the contact start (long)", "[.][long][md]") {
     auto spread = [](double e, double steps, bool print) {
-        const Scene<2> base = load<2>("collision/equal_2d.toml");
-        const double tau = duration_of(base.grains.mass[0] / 2, base.law.kn, e);
-        const double dt = tau / steps;
-        double lo = 1.0, hi = -1.0;
-        for (int p = 0; p < 64; ++p) {
-            char timestep[64], position[96];
-            std::snprintf(timestep, sizeof timestep, "md.timestep=%.17g", dt);
-            std::snprintf(position, sizeof position, "grain.1.position=[%.17g, 0.0]",
-                          0.5 + 100.0 * dt + dt * p / 64.0);
-            const LinearImpact<2> r = measure_impact(
-                load<2>("collision/equal_2d.toml", {timestep, restitution_override(e),
-                                                    "grain.0.position=[-0.5, 0.0]", position}));
-            lo = std::min(lo, r.restitution / e - 1.0);
-            hi = std::max(hi, r.restitution / e - 1.0);
-        }
+        const ErrorRange r = phase_errors<2>(e, steps, 64);
         if (print) {
-            std::printf("e_N = %.1f, τ_c/Δt = %6.1f: e_N error in [%+.2e, %+.2e]\n", e, steps, lo,
-                        hi);
+            std::printf("e_N = %.1f, τ_c/Δt = %6.1f: e_N error in [%+.2e, %+.2e]\n", e, steps, r.lo,
+                        r.hi);
         }
-        return hi - lo;
+        return r.spread();
     };
     for (double e : {1.0, 0.9, 0.5, 0.1}) {
         for (double steps : {50.0, 50.5, 100.0, 100.5, 200.0, 200.5}) {
@@ -323,10 +330,49 @@ TEST_CASE("md collision: e_N error over the phases of the contact start (long)",
     }
     const double damped = spread(0.5, 50.5, false) / spread(0.5, 100.5, false);
     const double elastic = spread(1.0, 50.5, false) / spread(1.0, 100.5, false);
-    CHECK(damped > 1.6);
-    CHECK(damped < 2.4);
+    CHECK(damped > 3.2);
+    CHECK(damped < 4.8);
     CHECK(elastic > 3.2);
     CHECK(elastic < 4.8);
+}
+
+// The Hertz dashpot α h^{1/4} ḣ vanishes at both ends of a contact and md samples it as it is
+// (docs/theory/linear-dashpot.md): the range of its e_N error over 64 phases of the contact
+// start, Chung & Ooi's test 3 sphere on a wall (validation/md/chung_ooi/test3_al_oxide.toml), at
+// τ_c/Δt = 50.5 and 100.5, for the table of validation/md/collision/README.md. Its end errors
+// are O(Δt^{5/4}) (the impulse a sample misses at an end, α h^{1/4} u Δt with h ≈ uΔt): the
+// range falls by 2^{5/4} ≈ 2.4 when Δt halves once asymptotic; measured 1.3 (e = 0.9), 1.8
+// (0.5), 2.3 (0.1) — not yet there at e = 0.9 — asserted > 1.15: it converges. The spread
+// (2.0 % at e = 0.1, τ_c/50.5) is above the issue's 0.5 %, which the issue asks of the linear law
+// only; see the README's section on it.
+TEST_CASE("md collision: Hertz e_N error over the phases of the contact start (long)",
+          "[.][long][md]") {
+    const std::string file = "chung_ooi/test3_al_oxide.toml";
+    auto spread = [&](double e, double steps) {
+        const std::vector<std::string> base = {restitution_override(e),
+                                               "md.timestep_fraction=" + std::to_string(1 / steps)};
+        const Scene<3> probe = load<3>(file, base);
+        const double dt = MolecularDynamics<3>(probe).model().timestep;
+        const double speed = -probe.initial.velocity[0].z();
+        double lo = 1.0, hi = -1.0;
+        for (int p = 0; p < 64; ++p) {
+            char position[96];
+            std::snprintf(position, sizeof position, "grain.0.position=[0.0, 0.0, %.17g]",
+                          probe.initial.position[0].z() + speed * dt * p / 64.0);
+            std::vector<std::string> o = base;
+            o.push_back(position);
+            const LinearImpact<3> r = measure_impact(load<3>(file, o));
+            lo = std::min(lo, r.restitution / e - 1.0);
+            hi = std::max(hi, r.restitution / e - 1.0);
+        }
+        std::printf("Hertz, e_N = %.1f, τ_c/Δt = %6.1f: e_N error in [%+.2e, %+.2e]\n", e, steps,
+                    lo, hi);
+        return hi - lo;
+    };
+    for (double e : {0.9, 0.5, 0.1}) {
+        const double coarse = spread(e, 50.5), fine = spread(e, 100.5);
+        CHECK(coarse / fine > 1.15);
+    }
 }
 
 // e_N = 0 makes the dashpot critical (ζ = 1): the damped τ_c is infinite and md steps at
