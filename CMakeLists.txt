@@ -52,7 +52,11 @@ target_compile_options(grains_flags INTERFACE $<$<CONFIG:Release>:-O3>)
 if(GRAINS_SANITIZE)
   target_compile_options(grains_flags INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  target_link_options(grains_flags INTERFACE -fsanitize=address,undefined)
+  # The programs are linked as position-dependent executables: the suite starts one process
+  # per test case (about 200), and a sanitized position-independent test program spent a third
+  # of its 0.3 s start-up applying its million relative relocations (0.31 s → 0.22 s per
+  # process). The instrumentation is the same; only the load address is fixed.
+  target_link_options(grains_flags INTERFACE -fsanitize=address,undefined -no-pie)
 endif()
 target_compile_definitions(grains_flags INTERFACE GRAINS_VERSION="${PROJECT_VERSION}")
 
