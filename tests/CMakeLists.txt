@@ -5,9 +5,9 @@ file(GLOB_RECURSE GRAINS_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_
 
 # Test files whose cases set up a scene or a file, call the libraries once and compare: their own
 # code runs for a negligible part of their time. Under the sanitizers (asan preset) they are
-# compiled at -O0: a third to a half less compile time (tests/core under ASan 85 s → 39 s),
-# and test objects were most of the CI's ASan build; the libraries
-# and the other test files keep the preset's -O1, both instrumented alike. The other files
+# compiled at -O0: a third to a half less compile time (tests/core under ASan 85 s → 39 s; the
+# test objects were 40 % of the CI's ASan build). The libraries and the other test files keep
+# the preset's -O1; all are instrumented alike (ASan + UBSan, line tables). The other files
 # run their own loops (brute-force references over all pairs, Eigen arithmetic per step or per
 # sample): at -O0 under ASan their cases ran 2 to 20 times slower (neighbour search against
 # brute force 7 s → 135 s, ed's event times against brute force 5 s → 51 s, ed's gas and md's
