@@ -300,54 +300,63 @@ inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, 
     }
 }
 
-// Forces of the contacts of grains begin … end−1; writes force[i], torque[i] (i's share) and
-// the per-contact data. Most candidates are open pairs: their path is the overlap test alone.
+// Forces of the contacts of grain i; writes force[i], torque[i] (i's share) and the per-contact
+// data. Most candidates are open pairs: their path is the overlap test alone. Inlined into the
+// loops that call it (GCC's heuristics left it a call per grain, with ≈ 2 candidates a grain in a
+// gas); touching_contact above is not: it is the rare path there.
+template <int D, NormalLaw Law, bool Cohesive>
+[[gnu::always_inline]] inline void contact_forces_of(std::uint32_t i, const MdStepContext& ctx,
+                                                     const MdLoopArrays<D>& a) {
+    const MdSphere<D> si = a.sphere[i];
+    MdGrainSums<D> sums;
+    for (std::uint32_t c = a.first[i]; c < a.first[i + 1]; ++c) {
+        const std::uint32_t j = a.body[c];
+        if (j < a.n) {
+            const MdSphere<D>& sj = a.sphere[j];
+            const Vec<D> l = sj.x + a.offset[a.shift[c]] - si.x;
+            const double reach = si.radius + sj.radius;
+            const double l2 = l.squaredNorm();
+            if (l2 >= reach * reach) {
+                if (a.status[c] != ContactStatus::open) {
+                    a.status[c] = ContactStatus::open;
+                    a.f_out[c].setZero();
+                    a.torque_j[c] = zero_spin<D>();
+                }
+                continue;
+            }
+            const double dist = std::sqrt(l2);
+            touching_contact<D, Law, Cohesive>(c, i, j, false, l / dist, reach - dist,
+                                               Vec<D>::Zero(), ctx, a, sums);
+        } else {
+            const Wall<D>& wl = a.walls[j - a.n];
+            const double h = si.radius - (si.x - a.wall_point[j - a.n]).dot(wl.normal);
+            if (h <= 0.0) {
+                if (a.status[c] != ContactStatus::open) {
+                    a.status[c] = ContactStatus::open;
+                    a.f_out[c].setZero();
+                }
+                continue;
+            }
+            touching_contact<D, Law, Cohesive>(c, i, j, true, -wl.normal, h, wl.velocity, ctx, a,
+                                               sums);
+        }
+    }
+    a.force_i[i] = sums.force;
+    a.torque_i[i] = sums.torque;
+    if (sums.dissipated != 0.0) {
+        a.dissipated[i] += sums.dissipated;
+    }
+    if (sums.boundary_work != 0.0) {
+        a.boundary_work[i] += sums.boundary_work;
+    }
+}
+
+// The same for grains begin … end−1.
 template <int D, NormalLaw Law, bool Cohesive>
 inline void contact_forces(std::uint32_t begin, std::uint32_t end, const MdStepContext& ctx,
                            const MdLoopArrays<D>& a) {
     for (std::uint32_t i = begin; i < end; ++i) {
-        const MdSphere<D> si = a.sphere[i];
-        MdGrainSums<D> sums;
-        for (std::uint32_t c = a.first[i]; c < a.first[i + 1]; ++c) {
-            const std::uint32_t j = a.body[c];
-            if (j < a.n) {
-                const MdSphere<D>& sj = a.sphere[j];
-                const Vec<D> l = sj.x + a.offset[a.shift[c]] - si.x;
-                const double reach = si.radius + sj.radius;
-                const double l2 = l.squaredNorm();
-                if (l2 >= reach * reach) {
-                    if (a.status[c] != ContactStatus::open) {
-                        a.status[c] = ContactStatus::open;
-                        a.f_out[c].setZero();
-                        a.torque_j[c] = zero_spin<D>();
-                    }
-                    continue;
-                }
-                const double dist = std::sqrt(l2);
-                touching_contact<D, Law, Cohesive>(c, i, j, false, l / dist, reach - dist,
-                                                   Vec<D>::Zero(), ctx, a, sums);
-            } else {
-                const Wall<D>& wl = a.walls[j - a.n];
-                const double h = si.radius - (si.x - a.wall_point[j - a.n]).dot(wl.normal);
-                if (h <= 0.0) {
-                    if (a.status[c] != ContactStatus::open) {
-                        a.status[c] = ContactStatus::open;
-                        a.f_out[c].setZero();
-                    }
-                    continue;
-                }
-                touching_contact<D, Law, Cohesive>(c, i, j, true, -wl.normal, h, wl.velocity, ctx,
-                                                   a, sums);
-            }
-        }
-        a.force_i[i] = sums.force;
-        a.torque_i[i] = sums.torque;
-        if (sums.dissipated != 0.0) {
-            a.dissipated[i] += sums.dissipated;
-        }
-        if (sums.boundary_work != 0.0) {
-            a.boundary_work[i] += sums.boundary_work;
-        }
+        contact_forces_of<D, Law, Cohesive>(i, ctx, a);
     }
 }
 

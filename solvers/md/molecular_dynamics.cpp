@@ -5,6 +5,8 @@
 #include "core/number_text.hpp"
 #include "core/observables.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -64,6 +66,7 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
     grains_.dissipated.assign(n, 0.0);
     grains_.boundary_work.assign(n, 0.0);
     grains_.loaded_as_second.assign(n, 0);
+    fused_ = n < parallel_threshold || omp_get_max_threads() == 1;
 }
 
 template <int D>
@@ -95,22 +98,40 @@ void MolecularDynamics<D>::advance(State<D>& state, double until) {
     state_ = &state;
     const double dt = model_.timestep;
     // Steps land on the grid t_k = k Δt; a step that reaches `until` up to round-off is taken.
-    while (static_cast<double>(step_ + 1) * dt <= until + 1e-9 * dt) {
+    auto due = [&] { return static_cast<double>(step_ + 1) * dt <= until + 1e-9 * dt; };
+    if (fused_ && due()) {
+        // One pass a step (fused_pass): the first update and the last evaluation of the advance
+        // stand alone, the evaluations and updates between them are paired.
         update(state);
-        ++step_;
-        state.time = static_cast<double>(step_) * dt;
-        for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-            state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
-        }
-        if (list_.stale(max_displacement2_, state)) {
-            rebuild(state);
+        finish_step(state);
+        while (due()) {
+            fused_pass(state);
+            finish_step(state);
         }
         evaluate_forces(state, dt);
-        if (step_ % progress_interval == 0) {
-            this->report_progress(state.time);
+    } else {
+        while (due()) {
+            update(state);
+            finish_step(state);
+            evaluate_forces(state, dt);
         }
     }
     synchronise(state);
+}
+
+template <int D>
+void MolecularDynamics<D>::finish_step(State<D>& state) {
+    ++step_;
+    state.time = static_cast<double>(step_) * model_.timestep;
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
+    }
+    if (list_.stale(max_displacement2_, state)) {
+        rebuild(state);
+    }
+    if (step_ % progress_interval == 0) {
+        this->report_progress(state.time);
+    }
 }
 
 template <int D>
@@ -138,15 +159,47 @@ inline void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin
 }
 
 template <int D>
-void MolecularDynamics<D>::update(State<D>& state) {
+inline double MolecularDynamics<D>::update_grain(State<D>& state, std::size_t i, double kick,
+                                                 std::size_t& bad) {
     const double dt = model_.timestep;
+    const double half = 0.5 * dt;
+    MdBody<D>& b = grains_.body[i];
+    const double inverse_mass = grains_.inverse_mass[i];
+    if (inverse_mass > 0.0) {
+        Vec<D> force;
+        Spin<D> torque;
+        total_force(i, force, torque);
+        const Vec<D> a = inverse_mass * force + scene_.gravity;
+        const Spin<D> alpha = grains_.inverse_inertia[i] * torque;
+        const Spin<D> w = b.w + kick * alpha;
+        if (!same_spin(w, b.w)) {
+            catch_up_orientation(state, i);
+            b.w = w;
+        }
+        b.v += kick * a;
+        b.v_end = b.v + half * a;
+        b.w_end = b.w + half * alpha;
+        // More than a diameter in one step, or anything not finite, is a divergence (a
+        // non-finite force makes v non-finite, |ω|² is infinite or NaN with any component of
+        // ω, and the comparisons are false for a NaN).
+        const double d = 2.0 * grains_.sphere[i].radius;
+        if (!(squared_norm(b.w) < std::numeric_limits<double>::infinity()) ||
+            !((b.v * dt).squaredNorm() <= d * d)) {
+            bad = std::min(bad, i);
+        }
+    }
+    Vec<D>& x = grains_.sphere[i].x;
+    x += dt * b.v;
+    return (x - list_.reference()[i]).squaredNorm();
+}
+
+template <int D>
+void MolecularDynamics<D>::update(State<D>& state) {
     // Velocity Verlet: a half kick after the first evaluation, then the two half kicks between
     // two evaluations fused into one. Gravity is added here as an acceleration, not by the
     // contact loop as a force (one array less to stream through every step).
-    const double kick = started_ ? dt : 0.5 * dt;
-    const double half = 0.5 * dt;
+    const double kick = started_ ? model_.timestep : 0.5 * model_.timestep;
     started_ = true;
-    const Vec<D> g = scene_.gravity;
     const std::size_t n = grains_.body.size();
     double max2 = 0.0;
     std::size_t bad = n;
@@ -155,35 +208,38 @@ void MolecularDynamics<D>::update(State<D>& state) {
     reduction(min                                                                                  \
               : bad) if (n >= parallel_threshold)
     for (std::size_t i = 0; i < n; ++i) {
-        MdBody<D>& b = grains_.body[i];
-        const double inverse_mass = grains_.inverse_mass[i];
-        if (inverse_mass > 0.0) {
-            Vec<D> force;
-            Spin<D> torque;
-            total_force(i, force, torque);
-            const Vec<D> a = inverse_mass * force + g;
-            const Spin<D> alpha = grains_.inverse_inertia[i] * torque;
-            const Spin<D> w = b.w + kick * alpha;
-            if (!same_spin(w, b.w)) {
-                catch_up_orientation(state, i);
-                b.w = w;
-            }
-            b.v += kick * a;
-            b.v_end = b.v + half * a;
-            b.w_end = b.w + half * alpha;
-            // More than a diameter in one step, or anything not finite, is a divergence (a
-            // non-finite force makes v non-finite, |ω|² is infinite or NaN with any component of
-            // ω, and the comparisons are false for a NaN).
-            const double d = 2.0 * grains_.sphere[i].radius;
-            if (!(squared_norm(b.w) < std::numeric_limits<double>::infinity()) ||
-                !((b.v * dt).squaredNorm() <= d * d)) {
-                bad = std::min(bad, i);
-            }
-        }
-        Vec<D>& x = grains_.sphere[i].x;
-        x += dt * b.v;
-        max2 = std::max(max2, (x - list_.reference()[i]).squaredNorm());
+        max2 = std::max(max2, update_grain(state, i, kick, bad));
     }
+    max_displacement2_ = max2;
+    if (bad < n) {
+        check_divergence(state, bad);
+    }
+}
+
+template <int D>
+void MolecularDynamics<D>::fused_pass(State<D>& state) {
+    // On one thread, the evaluation at t_k and the update to t_{k+1} run as one loop over the
+    // grains in ascending order: grain i's contacts (with grains j > i, still at t_k), then
+    // grain i's update, whose force is then complete — its own share was just summed, and the
+    // shares of its contacts (k', i) were stored when grains k' < i were visited. Each grain's
+    // data is thus fetched once a step instead of twice. Every contact and every grain computes
+    // the same numbers in the same order as the two separate loops (bitwise the same run, tested
+    // against 2 threads).
+    const std::size_t n = grains_.body.size();
+    const MdStepContext ctx{model_.timestep, model_.timestep, model_.friction, model_.kn,
+                            model_.kt};
+    std::fill(grains_.loaded_as_second.begin(), grains_.loaded_as_second.end(), 0);
+    const MdLoopArrays<D> arrays(scene_, state, grains_, contacts_, list_);
+    const double kick = model_.timestep;
+    double max2 = 0.0;
+    std::size_t bad = n;
+    auto run = [&]<NormalLaw Law, bool Cohesive>() {
+        for (std::size_t i = 0; i < n; ++i) {
+            contact_forces_of<D, Law, Cohesive>(static_cast<std::uint32_t>(i), ctx, arrays);
+            max2 = std::max(max2, update_grain(state, i, kick, bad));
+        }
+    };
+    with_law(run);
     max_displacement2_ = max2;
     if (bad < n) {
         check_divergence(state, bad);
@@ -314,6 +370,19 @@ void MolecularDynamics<D>::set_contact_parameters(const State<D>& state) {
 }
 
 template <int D>
+template <class Run>
+void MolecularDynamics<D>::with_law(Run& run) const {
+    const bool cohesive = model_.cohesion > 0.0;
+    if (model_.law == NormalLaw::linear) {
+        cohesive ? run.template operator()<NormalLaw::linear, true>()
+                 : run.template operator()<NormalLaw::linear, false>();
+    } else {
+        cohesive ? run.template operator()<NormalLaw::hertz, true>()
+                 : run.template operator()<NormalLaw::hertz, false>();
+    }
+}
+
+template <int D>
 void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed) {
     const std::size_t n = state.size();
     const MdStepContext ctx{model_.timestep, elapsed, model_.friction, model_.kn, model_.kt};
@@ -330,14 +399,7 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
                 static_cast<std::uint32_t>(std::min(n, (b + 1) * block)), ctx, arrays);
         }
     };
-    const bool cohesive = model_.cohesion > 0.0;
-    if (model_.law == NormalLaw::linear) {
-        cohesive ? run.template operator()<NormalLaw::linear, true>()
-                 : run.template operator()<NormalLaw::linear, false>();
-    } else {
-        cohesive ? run.template operator()<NormalLaw::hertz, true>()
-                 : run.template operator()<NormalLaw::hertz, false>();
-    }
+    with_law(run);
 }
 
 template <int D>

@@ -29,7 +29,8 @@
 //
 // Threads: every loop runs over grains with OpenMP and writes only that grain's data (the
 // contacts' share of grain j is stored per contact and gathered by j): results are bitwise the
-// same for any number of threads.
+// same for any number of threads. On one thread (or below 2048 grains) the evaluation and the
+// update of a step run as one pass over the grains (fused_pass), with the same numbers.
 //
 // Failure: a non-finite force, or a grain that would move by more than its diameter in the next
 // step, stops the run (RunFailure naming the step, the time and the grain); the frames written
@@ -66,6 +67,13 @@ class MolecularDynamics final : public Method<D> {
     // Inlined into the update loop (GCC's heuristics left it a call per grain).
     [[gnu::always_inline]] void total_force(std::size_t i, Vec<D>& force, Spin<D>& torque) const;
     void update(State<D>& state);
+    // Inlined into the update loops (a call per grain otherwise: GCC leaves it out of line).
+    [[gnu::always_inline]] double update_grain(State<D>& state, std::size_t i, double kick,
+                                               std::size_t& bad);
+    void fused_pass(State<D>& state);
+    void finish_step(State<D>& state);
+    template <class Run>
+    void with_law(Run& run) const;
     void check_divergence(const State<D>& state, std::size_t bad) const;
     void catch_up_orientation(State<D>& state, std::size_t i);
     void synchronise(State<D>& state);
@@ -81,6 +89,7 @@ class MolecularDynamics final : public Method<D> {
     std::uint64_t step_ = 0;
     bool started_ = false;           // false until the first kick (a half kick)
     double max_displacement2_ = 0.0; // of a grain since the last rebuild (squared)
+    bool fused_ = false;             // one thread: evaluation and update in one pass a step
 };
 
 extern template class MolecularDynamics<2>;
