@@ -35,10 +35,16 @@ deps() {
   fi
 }
 
+# build PRESET [TARGET ...]: configure and build the preset (all its targets, or those named).
 build() {
   local preset=$1
+  shift
   cmake --preset "$preset" >/dev/null
-  cmake --build --preset "$preset" -j "$(nproc)"
+  if [ $# -gt 0 ]; then
+    cmake --build --preset "$preset" -j "$(nproc)" --target "$@"
+  else
+    cmake --build --preset "$preset" -j "$(nproc)"
+  fi
 }
 
 # Every C++ file of the repository must be formatted by the committed .clang-format.
@@ -63,7 +69,7 @@ case "${1:-}" in
   test)
     deps
     format_check
-    build release
+    build release grains grains_tests  # the programs the tests run; bench/ is built by build and demo
     ctest --preset release
     build asan
     ctest --preset asan ;;
