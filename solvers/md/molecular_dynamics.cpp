@@ -31,12 +31,6 @@ bool finite_spin(double w) {
 bool finite_spin(const Vec<3>& w) {
     return w.allFinite();
 }
-bool same_spin(double a, double b) {
-    return a == b;
-}
-bool same_spin(const Vec<3>& a, const Vec<3>& b) {
-    return a.x() == b.x() && a.y() == b.y() && a.z() == b.z();
-}
 
 } // namespace
 
@@ -172,7 +166,7 @@ inline double MolecularDynamics<D>::update_grain(State<D>& state, std::size_t i,
         const Vec<D> a = inverse_mass * force + scene_.gravity;
         const Spin<D> alpha = grains_.inverse_inertia[i] * torque;
         const Spin<D> w = b.w + kick * alpha;
-        if (!same_spin(w, b.w)) {
+        if (w != b.w) { // a double, or Eigen's coefficient-wise comparison
             catch_up_orientation(state, i);
             b.w = w;
         }
