@@ -1,6 +1,8 @@
 #include "solvers/registry.hpp"
 
 #include "core/errors.hpp"
+#include "core/number_text.hpp"
+#include "core/step_grid.hpp"
 #include "solvers/cd/contact_dynamics.hpp"
 #include "solvers/ed/ed_model.hpp"
 #include "solvers/ed/event_driven.hpp"
@@ -70,9 +72,15 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
         return describe_md_timestep<D>(scene);
     }
     if (name == "cd") {
-        return scene.cd.timestep > 0.0
-                   ? std::to_string(scene.cd.timestep) + " ([cd] timestep, fixed)"
-                   : std::string("cannot run: [cd] timestep is required");
+        if (!(scene.cd.timestep > 0.0)) {
+            return "cannot run: [cd] timestep is required";
+        }
+        const StepChoice grid = step_dividing(scene.output_interval, scene.cd.timestep);
+        return six_digits(grid.timestep) +
+               (grid.adjusted ? " ([cd] timestep " + six_digits(scene.cd.timestep) +
+                                    " lowered to divide output_interval)"
+                              : std::string(" ([cd] timestep, fixed)")) +
+               ", " + std::to_string(grid.steps_per_interval) + " steps an output interval";
     }
     if (name == "ed") {
         return describe_ed_timestep<D>(scene);

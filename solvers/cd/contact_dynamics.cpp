@@ -4,6 +4,7 @@
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
 #include "core/number_text.hpp"
+#include "core/step_grid.hpp"
 #include "solvers/cd/problem_export.hpp"
 
 #include <omp.h>
@@ -24,7 +25,7 @@ constexpr double activation_tolerance = 1e-10;
 
 template <int D>
 ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
-    : scene_(scene), dt_(scene.cd.timestep), theta_(scene.cd.theta),
+    : scene_(scene), nominal_dt_(scene.cd.timestep), dt_(scene.cd.timestep), theta_(scene.cd.theta),
       list_(
           scene, scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : 0.1 * [&scene] {
               double sum = 0.0;
@@ -36,6 +37,16 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
     if (!(dt_ > 0.0)) {
         throw SceneError("cd: [cd] timestep is required (a fixed step > 0)");
     }
+    const StepChoice grid = step_dividing(scene.output_interval, dt_);
+    if (grid.adjusted) {
+        timestep_notice_ =
+            "cd: [cd] timestep = " + six_digits(dt_) +
+            " does not divide output_interval = " + six_digits(scene.output_interval) +
+            ": cd steps by " + six_digits(grid.timestep) + " (" +
+            std::to_string(grid.steps_per_interval) +
+            " steps an interval), so that its frames fall on the output instants";
+    }
+    nominal_dt_ = dt_ = grid.timestep;
     if (scene.grain_count() > 0) {
         // Rigid grains cannot start interpenetrating; the small overlaps a cd run itself leaves
         // (its constraints act on velocities, not positions) are accepted, so that a settled
@@ -106,8 +117,14 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
     interval_max_iterations_ = 0;
     interval_worst_residual_ = 0.0;
     interval_unconverged_ = 0;
-    while (static_cast<double>(step_ + 1) * dt_ <= until + 1e-9 * dt_) {
-        step(state);
+    const IntervalSteps steps = steps_over(until - state.time, nominal_dt_);
+    if (steps.count == 0) {
+        return;
+    }
+    set_step(steps.timestep);
+    const double start = state.time;
+    for (std::uint64_t k = 1; k <= steps.count; ++k) {
+        step(state, k == steps.count ? until : start + static_cast<double>(k) * dt_);
         if (step_ % progress_interval == 0) {
             this->report_progress(state.time);
         }
@@ -115,7 +132,21 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
 }
 
 template <int D>
-void ContactDynamics<D>::step(State<D>& state) {
+void ContactDynamics<D>::set_step(double dt) {
+    if (dt == dt_) {
+        return;
+    }
+    // Percussions are impulses over a step: the warm start and the cohesive percussion F_0 Δt
+    // scale with it.
+    for (Vec<D>& r : percussion_) {
+        r *= dt / dt_;
+    }
+    dt_ = dt;
+    cohesion_percussion_ = scene_.law.cohesion_force * dt_;
+}
+
+template <int D>
+void ContactDynamics<D>::step(State<D>& state, double time) {
     const std::size_t n = state.size();
     if (list_.stale(max_displacement2_, state)) {
         positions_ = state.position;
@@ -150,7 +181,7 @@ void ContactDynamics<D>::step(State<D>& state) {
         max2 = std::max(max2, (state.position[i] - list_.reference()[i]).squaredNorm());
     }
     max_displacement2_ = max2;
-    state.time = static_cast<double>(step_) * dt_;
+    state.time = time;
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
         state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
     }
@@ -396,14 +427,19 @@ void ContactDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) 
 
 template <int D>
 std::vector<std::string> ContactDynamics<D>::warnings() const {
-    if (unconverged_steps_ == 0) {
-        return {};
+    std::vector<std::string> out;
+    if (!timestep_notice_.empty()) {
+        out.push_back(timestep_notice_);
     }
-    return {"cd: " + std::to_string(unconverged_steps_) + " of " + std::to_string(step_) +
-            " steps stopped at max_iterations = " + std::to_string(settings_.max_iterations) +
-            " above the tolerance " + six_digits(settings_.tolerance) + " (worst residual " +
-            six_digits(worst_residual_) +
-            "); set [cd] fail_on_max_iterations = true to stop instead"};
+    if (unconverged_steps_ == 0) {
+        return out;
+    }
+    out.push_back("cd: " + std::to_string(unconverged_steps_) + " of " + std::to_string(step_) +
+                  " steps stopped at max_iterations = " + std::to_string(settings_.max_iterations) +
+                  " above the tolerance " + six_digits(settings_.tolerance) + " (worst residual " +
+                  six_digits(worst_residual_) +
+                  "); set [cd] fail_on_max_iterations = true to stop instead");
+    return out;
 }
 
 template <int D>

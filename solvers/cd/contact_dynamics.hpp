@@ -53,13 +53,18 @@ class ContactDynamics final : public Method<D> {
     void set_solver(cd::SolverKind kind) { settings_.kind = kind; }
 
   private:
-    void step(State<D>& state);
+    void step(State<D>& state, double time);
+    void set_step(double dt);
     void assemble(const State<D>& state);
     void solve();
     void dump_fclib() const;
 
     const Scene<D>& scene_;
-    double dt_, theta_;
+    // dt_ is the step being taken: the nominal one (dividing the output interval,
+    // core/step_grid.hpp), or over a last output interval shorter than the others the equal
+    // steps that land on its end.
+    double nominal_dt_, dt_, theta_;
+    std::string timestep_notice_; // [cd] timestep lowered to divide the output interval
     cd::SolverSettings settings_;
     double cohesion_percussion_ = 0.0; // F_0 Δt
     double cohesion_range_ = 0.0;      // D_0

@@ -2,6 +2,7 @@
 
 #include "core/errors.hpp"
 #include "core/number_text.hpp"
+#include "core/step_grid.hpp"
 #include "laws/hertz_damping.hpp"
 #include "laws/hertz_impact.hpp"
 #include "laws/linear_dashpot.hpp"
@@ -184,6 +185,18 @@ MdModel<D> make_md_model(const Scene<D>& scene) {
     } else {
         model.timestep = scene.md.timestep_fraction * tau;
     }
+    const StepChoice grid = step_dividing(scene.output_interval, model.timestep);
+    if (grid.adjusted && scene.md.timestep > 0.0) {
+        model.timestep_notice =
+            "[md] timestep = " + six_digits(model.timestep) +
+            " does not divide output_interval = " + six_digits(scene.output_interval) +
+            ": md steps by " + six_digits(grid.timestep) + " (" +
+            std::to_string(grid.steps_per_interval) +
+            " steps an interval), so that its frames fall on the output "
+            "instants";
+    }
+    model.timestep = grid.timestep;
+    model.steps_per_interval = grid.steps_per_interval;
     return model;
 }
 
@@ -191,9 +204,13 @@ template <int D>
 std::string describe_md_timestep(const Scene<D>& scene) {
     try {
         const MdModel<D> m = make_md_model(scene);
-        return six_digits(m.timestep) + (scene.md.timestep > 0.0 ? " (given)" : " (automatic)") +
+        const bool given = scene.md.timestep > 0.0;
+        return six_digits(m.timestep) +
+               (given ? (m.timestep_notice.empty() ? " (given)" : " (given, lowered)")
+                      : " (automatic)") +
                " = τ_c / " + six_digits(m.collision_time / m.timestep) +
-               ", τ_c = " + six_digits(m.collision_time) + " (" + m.shortest_pair + ")";
+               ", τ_c = " + six_digits(m.collision_time) + " (" + m.shortest_pair + "), " +
+               std::to_string(m.steps_per_interval) + " steps an output interval";
     } catch (const SceneError& e) {
         return std::string("cannot run: ") + e.what();
     }

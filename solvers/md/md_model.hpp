@@ -11,7 +11,10 @@
 //               √(|g| d_max), else 1 (the scene's unit of speed) — a grain at rest under no
 //               gravity has nothing to collide with.
 // `timestep = 0` gives dt = timestep_fraction · τ_c (1/50 by default); a requested timestep above
-// τ_c/10 is refused unless `allow_large_timestep = true`.
+// τ_c/10 is refused unless `allow_large_timestep = true`. Either is then lowered, if need be, to
+// the largest step that divides the output interval (core/step_grid.hpp), so that md's frames fall
+// on the output instants of every method; a given step that had to be lowered is reported
+// (timestep_notice).
 #include "core/scene.hpp"
 #include "laws/hertz_mindlin.hpp"
 
@@ -23,7 +26,9 @@ namespace grains {
 template <int D>
 struct MdModel {
     NormalLaw law = NormalLaw::linear;
-    double timestep = 0.0;       // dt (time)
+    double timestep = 0.0; // dt (time), dividing the output interval
+    std::uint64_t steps_per_interval = 0;
+    std::string timestep_notice; // a given timestep lowered to divide the output interval
     double collision_time = 0.0; // τ_c of the shortest pair kind (time)
     std::string shortest_pair;   // which pair kind gives τ_c
     double skin = 0.0;           // Verlet skin (length)

@@ -4,6 +4,7 @@
 #include "core/initial_overlaps.hpp"
 #include "core/number_text.hpp"
 #include "core/observables.hpp"
+#include "core/step_grid.hpp"
 
 #include <omp.h>
 
@@ -73,7 +74,6 @@ template <int D>
 void MolecularDynamics<D>::start(State<D>& state) {
     state_ = &state;
     step_ = 0;
-    started_ = false;
     state.time = 0.0;
     for (std::size_t i = 0; i < state.size(); ++i) {
         MdBody<D>& b = grains_.body[i];
@@ -82,6 +82,8 @@ void MolecularDynamics<D>::start(State<D>& state) {
         b.w = b.w_end = state.angular_velocity[i];
     }
     grains_.orientation_step.assign(state.size(), 0);
+    timestep_ = model_.timestep;
+    previous_half_ = 0.0;
     rebuild(state);
     evaluate_forces(state, /*elapsed=*/0.0);
     synchronise(state);
@@ -90,33 +92,43 @@ void MolecularDynamics<D>::start(State<D>& state) {
 template <int D>
 void MolecularDynamics<D>::advance(State<D>& state, double until) {
     state_ = &state;
-    const double dt = model_.timestep;
-    // Steps land on the grid t_k = k Δt; a step that reaches `until` up to round-off is taken.
-    auto due = [&] { return static_cast<double>(step_ + 1) * dt <= until + 1e-9 * dt; };
-    if (fused_ && due()) {
+    const IntervalSteps steps = steps_over(until - state.time, model_.timestep);
+    if (steps.count == 0) {
+        return;
+    }
+    // Every orientation and synchronous velocity was brought up to date at the last instant
+    // (synchronise), so the step may change here.
+    timestep_ = steps.timestep;
+    const double start = state.time;
+    std::uint64_t taken = 0;
+    auto time_after = [&] { // the time reached by the step just taken; the instant itself last
+        ++taken;
+        return taken == steps.count ? until : start + static_cast<double>(taken) * timestep_;
+    };
+    if (fused_) {
         // One pass a step (fused_pass): the first update and the last evaluation of the advance
         // stand alone, the evaluations and updates between them are paired.
         update(state);
-        finish_step(state);
-        while (due()) {
+        finish_step(state, time_after());
+        while (taken < steps.count) {
             fused_pass(state);
-            finish_step(state);
+            finish_step(state, time_after());
         }
-        evaluate_forces(state, dt);
+        evaluate_forces(state, timestep_);
     } else {
-        while (due()) {
+        while (taken < steps.count) {
             update(state);
-            finish_step(state);
-            evaluate_forces(state, dt);
+            finish_step(state, time_after());
+            evaluate_forces(state, timestep_);
         }
     }
     synchronise(state);
 }
 
 template <int D>
-void MolecularDynamics<D>::finish_step(State<D>& state) {
+void MolecularDynamics<D>::finish_step(State<D>& state, double time) {
     ++step_;
-    state.time = static_cast<double>(step_) * model_.timestep;
+    state.time = time;
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
         state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
     }
@@ -126,6 +138,14 @@ void MolecularDynamics<D>::finish_step(State<D>& state) {
     if (step_ % progress_interval == 0) {
         this->report_progress(state.time);
     }
+}
+
+template <int D>
+std::vector<std::string> MolecularDynamics<D>::warnings() const {
+    if (model_.timestep_notice.empty()) {
+        return {};
+    }
+    return {model_.timestep_notice};
 }
 
 template <int D>
@@ -155,7 +175,7 @@ inline void MolecularDynamics<D>::total_force(std::size_t i, Vec<D>& force, Spin
 template <int D>
 inline double MolecularDynamics<D>::update_grain(State<D>& state, std::size_t i, double kick,
                                                  std::size_t& bad) {
-    const double dt = model_.timestep;
+    const double dt = timestep_;
     const double half = 0.5 * dt;
     MdBody<D>& b = grains_.body[i];
     const double inverse_mass = grains_.inverse_mass[i];
@@ -192,8 +212,8 @@ void MolecularDynamics<D>::update(State<D>& state) {
     // Velocity Verlet: a half kick after the first evaluation, then the two half kicks between
     // two evaluations fused into one. Gravity is added here as an acceleration, not by the
     // contact loop as a force (one array less to stream through every step).
-    const double kick = started_ ? model_.timestep : 0.5 * model_.timestep;
-    started_ = true;
+    const double kick = previous_half_ + 0.5 * timestep_;
+    previous_half_ = 0.5 * timestep_;
     const std::size_t n = grains_.body.size();
     double max2 = 0.0;
     std::size_t bad = n;
@@ -220,11 +240,11 @@ void MolecularDynamics<D>::fused_pass(State<D>& state) {
     // the same numbers in the same order as the two separate loops (bitwise the same run, tested
     // against 2 threads).
     const std::size_t n = grains_.body.size();
-    const MdStepContext ctx{model_.timestep, model_.timestep, model_.friction, model_.kn,
-                            model_.kt};
+    const MdStepContext ctx{timestep_, timestep_, model_.friction, model_.kn, model_.kt};
     std::fill(grains_.loaded_as_second.begin(), grains_.loaded_as_second.end(), 0);
     const MdLoopArrays<D> arrays(scene_, state, grains_, contacts_, list_);
-    const double kick = model_.timestep;
+    const double kick = previous_half_ + 0.5 * timestep_;
+    previous_half_ = 0.5 * timestep_;
     double max2 = 0.0;
     std::size_t bad = n;
     auto run = [&]<NormalLaw Law, bool Cohesive>() {
@@ -248,14 +268,13 @@ void MolecularDynamics<D>::check_divergence(const State<D>& state, std::size_t i
     Spin<D> torque;
     total_force(i, force, torque);
     force += scene_.grains.mass[i] * scene_.gravity;
-    throw RunFailure(
-        "md diverged at step " + std::to_string(step_ + 1) +
-        " (t = " + six_digits(state.time + model_.timestep) + "): grain " + std::to_string(i) +
-        (finite<D>(force) && finite_spin(torque)
-             ? " would move by " + six_digits(b.v.norm() * model_.timestep / (2 * radius)) +
-                   " diameters in one step (|F| = " + six_digits(force.norm()) + ")"
-             : " has a non-finite force") +
-        "; the time step may be too large or the grains too soft");
+    throw RunFailure("md diverged at step " + std::to_string(step_ + 1) + " (t = " +
+                     six_digits(state.time + timestep_) + "): grain " + std::to_string(i) +
+                     (finite<D>(force) && finite_spin(torque)
+                          ? " would move by " + six_digits(b.v.norm() * timestep_ / (2 * radius)) +
+                                " diameters in one step (|F| = " + six_digits(force.norm()) + ")"
+                          : " has a non-finite force") +
+                     "; the time step may be too large or the grains too soft");
 }
 
 template <int D>
@@ -263,20 +282,20 @@ void MolecularDynamics<D>::catch_up_orientation(State<D>& state, std::size_t i) 
     const std::uint64_t steps = step_ - grains_.orientation_step[i];
     if (steps > 0) {
         state.orientation[i] = rotated(state.orientation[i], grains_.body[i].w,
-                                       static_cast<double>(steps) * model_.timestep);
+                                       static_cast<double>(steps) * timestep_);
         grains_.orientation_step[i] = step_;
     }
 }
 
 template <int D>
 void MolecularDynamics<D>::synchronise(State<D>& state) {
-    const double half = 0.5 * model_.timestep;
+    const double half = previous_half_;
     for (std::size_t i = 0; i < grains_.body.size(); ++i) {
         catch_up_orientation(state, i);
         const MdBody<D>& b = grains_.body[i];
         state.position[i] = grains_.sphere[i].x;
         const double inverse_mass = grains_.inverse_mass[i];
-        if (started_ && inverse_mass > 0.0) {
+        if (half > 0.0 && inverse_mass > 0.0) {
             Vec<D> force;
             Spin<D> torque;
             total_force(i, force, torque);
@@ -379,7 +398,7 @@ void MolecularDynamics<D>::with_law(Run& run) const {
 template <int D>
 void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed) {
     const std::size_t n = state.size();
-    const MdStepContext ctx{model_.timestep, elapsed, model_.friction, model_.kn, model_.kt};
+    const MdStepContext ctx{timestep_, elapsed, model_.friction, model_.kn, model_.kt};
     std::fill(grains_.loaded_as_second.begin(), grains_.loaded_as_second.end(), 0);
     const MdLoopArrays<D> arrays(scene_, state, grains_, contacts_, list_);
     // Blocks of grains, so that the arrays' addresses are read once per block, not per grain.
@@ -462,7 +481,7 @@ void MolecularDynamics<D>::series_values(std::span<double> out) const {
     out[4] = static_cast<double>(touching);
     out[5] = static_cast<double>(sliding);
     out[6] = static_cast<double>(list_.rebuilds());
-    out[7] = model_.timestep;
+    out[7] = timestep_;
 }
 
 template <int D>

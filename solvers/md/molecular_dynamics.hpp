@@ -13,6 +13,11 @@
 // actual displacement). Spheres have isotropic inertia: no gyroscopic term. Fixed grains move
 // with their imposed velocity; walls with theirs.
 //
+// Output instants: the step divides the output interval (md_model.hpp), so every advance takes
+// a whole number of steps and ends on the instant the run loop asked for; an interval shorter
+// than the others (the last, when the interval does not divide the duration) is covered by equal
+// shorter steps, the kick between two steps of different lengths being the sum of their halves.
+//
 // Orientations: nothing in md's forces depends on them (spheres and disks), and a grain's spin
 // changes only when a torque acts on it. Its orientation is therefore integrated lazily, as ed
 // does: q is brought up to date, q ← exp(ω K Δt/2) ⊗ q over the K steps since the spin last
@@ -56,6 +61,7 @@ class MolecularDynamics final : public Method<D> {
     void series_values(std::span<double> out) const override;
     void contacts(const State<D>& state, FrameContacts<D>& out) const override;
     std::uint64_t steps() const override { return step_; }
+    std::vector<std::string> warnings() const override;
 
     const MdModel<D>& model() const { return model_; }
     std::uint64_t rebuilds() const { return list_.rebuilds(); }
@@ -71,7 +77,7 @@ class MolecularDynamics final : public Method<D> {
     [[gnu::always_inline]] double update_grain(State<D>& state, std::size_t i, double kick,
                                                std::size_t& bad);
     void fused_pass(State<D>& state);
-    void finish_step(State<D>& state);
+    void finish_step(State<D>& state, double time);
     template <class Run>
     void with_law(Run& run) const;
     void check_divergence(const State<D>& state, std::size_t bad) const;
@@ -87,7 +93,12 @@ class MolecularDynamics final : public Method<D> {
     std::vector<Vec<D>> positions_;   // scratch: positions handed to the list's rebuild
     const State<D>* state_ = nullptr; // the state of the last advance, for series_values
     std::uint64_t step_ = 0;
-    bool started_ = false;           // false until the first kick (a half kick)
+    // The step being taken: the model's, or over a last output interval shorter than the others
+    // the equal steps that land on its end (core/step_grid.hpp).
+    double timestep_ = 0.0;
+    // Half of the last step taken (0 before the first): the kick after an evaluation is the
+    // previous step's half plus the next step's, Δt when the two are equal.
+    double previous_half_ = 0.0;
     double max_displacement2_ = 0.0; // of a grain since the last rebuild (squared)
     bool fused_ = false;             // one thread: evaluation and update in one pass a step
 };

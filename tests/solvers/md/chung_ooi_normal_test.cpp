@@ -59,7 +59,8 @@ TEST_CASE("Chung & Ooi test 1: two elastic spheres, Hertz peak force and duratio
     const Scene<3> scene = load(name);
     const Impact<3> r = measure_impact(scene, scene.duration);
     const HertzReference h = hertz_reference(scene);
-    CHECK(r.timestep * 50 == Approx(h.duration).epsilon(1e-12)); // md's default τ_c/50
+    // md's default τ_c/50, lowered to divide the output interval (1 µs: two steps of 0.5 µs).
+    CHECK(r.timestep == scene.output_interval / std::ceil(scene.output_interval * 50 / h.duration));
     CHECK(r.peak_force == Approx(h.max_force).epsilon(1e-3));
     CHECK(r.max_overlap == Approx(h.max_overlap).epsilon(1e-3));
     CHECK(r.duration() == Approx(h.duration).epsilon(1e-3));

@@ -386,8 +386,11 @@ TEST_CASE("md collision: e_N = 0 steps at 1/50 of the undamped collision time",
         const double m_star = wall ? scene.grains.mass[0] : scene.grains.mass[0] / 2;
         const MolecularDynamics<D> md(scene);
         INFO(file);
+        const double undamped = std::numbers::pi * std::sqrt(m_star / scene.law.kn);
+        CHECK(md.model().collision_time == Approx(undamped).epsilon(1e-12));
+        // τ_c/50, lowered to divide the output interval (core/step_grid.hpp).
         CHECK(md.model().timestep ==
-              Approx(std::numbers::pi * std::sqrt(m_star / scene.law.kn) / 50).epsilon(1e-12));
+              scene.output_interval / std::ceil(scene.output_interval / (undamped / 50)));
         // The contact, critically damped, never ends by h = 0: after the approach the relative
         // velocity decays as (1 − ω₀t) e^{−ω₀t}; 20 undamped collision times later it is gone.
         MolecularDynamics<D> run(scene);

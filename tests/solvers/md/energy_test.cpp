@@ -89,7 +89,15 @@ Collision one_collision(const std::string& file, double e, double fraction = 0.0
     const double speed = probe.grain_count() == 1
                              ? probe.initial.velocity[0].norm()
                              : (probe.initial.velocity[0] - probe.initial.velocity[1]).norm();
-    const double dt = MolecularDynamics<D>(probe).model().timestep;
+    // The step at exactly τ_c × fraction: an output interval of one step and a duration of a
+    // whole number of them (md lowers its step to land on the instants otherwise, and the
+    // convergence ratio below needs Δt and Δt/2).
+    const double dt = fraction * MolecularDynamics<D>(probe).model().collision_time;
+    char interval[64], duration[64];
+    std::snprintf(interval, sizeof interval, "output_interval=%.17g", dt);
+    std::snprintf(duration, sizeof duration, "duration=%.17g", std::ceil(probe.duration / dt) * dt);
+    overrides.push_back(interval);
+    overrides.push_back(duration);
     Vec<D> x = probe.initial.position[moved];
     x.x() += shift * dt * speed; // away from the other body, in every scene used
     char position[128];

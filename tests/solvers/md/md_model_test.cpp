@@ -61,12 +61,17 @@ TEST_CASE("the automatic time step is τ_c/50 of the lightest pair", "[solvers][
     const double tau =
         std::numbers::pi / std::sqrt(1e5 / ms - std::pow(zeta * std::sqrt(1e5 / ms), 2));
     CHECK(m.collision_time == Approx(tau).epsilon(1e-12));
-    CHECK(m.timestep == Approx(tau / 50).epsilon(1e-12));
+    // τ_c/50, lowered to divide the output interval (duration/100 = 0.01).
+    CHECK(m.steps_per_interval ==
+          static_cast<std::uint64_t>(std::ceil(0.01 / (m.collision_time / 50))));
+    CHECK(m.timestep == 0.01 / static_cast<double>(m.steps_per_interval));
+    CHECK(m.timestep <= m.collision_time / 50);
+    CHECK(m.timestep_notice.empty()); // automatic: nothing to report
     CHECK(m.kt == 5e4);
     CHECK(m.damping_ratio == Approx(zeta));
     CHECK(m.skin == Approx(0.1 * 1.5)); // 0.1 × mean diameter
     const MdModel<2> half = model_of<2>(two_disks, {"md.timestep_fraction=0.01"});
-    CHECK(half.timestep == Approx(tau / 100).epsilon(1e-12));
+    CHECK(half.timestep == 0.01 / std::ceil(0.01 / (m.collision_time / 100)));
 }
 
 TEST_CASE("a time step above τ_c/10 is refused unless allowed", "[solvers][md][model]") {
@@ -76,10 +81,18 @@ TEST_CASE("a time step above τ_c/10 is refused unless allowed", "[solvers][md][
     CHECK(why.rfind("md: [md] timestep = ", 0) == 0);
     CHECK(why.find("exceeds τ_c/10") != std::string::npos);
     CHECK(why.find("allow_large_timestep = true") != std::string::npos);
-    CHECK(model_of<2>(two_disks, {big, "md.allow_large_timestep=true"}).timestep ==
-          Approx(m.collision_time / 5).epsilon(1e-6));
+    // Allowed, then lowered to divide the output interval 0.01 (the notice says so).
+    const MdModel<2> large = model_of<2>(two_disks, {big, "md.allow_large_timestep=true"});
+    CHECK(large.timestep == 0.01 / std::ceil(0.01 / (m.collision_time / 5)));
+    CHECK(large.timestep_notice.find("does not divide output_interval") != std::string::npos);
     const std::string fine = "md.timestep=" + exact(m.collision_time / 20);
-    CHECK(model_of<2>(two_disks, {fine}).timestep == Approx(m.collision_time / 20).epsilon(1e-6));
+    CHECK(model_of<2>(two_disks, {fine}).timestep ==
+          0.01 / std::ceil(0.01 / (m.collision_time / 20)));
+    // A given step that divides the interval is kept as given, without a notice.
+    const MdModel<2> divides = model_of<2>(two_disks, {"md.timestep=1e-4"});
+    CHECK(divides.timestep == 1e-4);
+    CHECK(divides.steps_per_interval == 100);
+    CHECK(divides.timestep_notice.empty());
 }
 
 TEST_CASE("md needs the parameters of its law", "[solvers][md][model]") {
