@@ -3,7 +3,8 @@
 #
 #   ./setup.sh demo    install, build (release), run the built-in two-grain collision with every
 #                      method and write its HDF5 files under build/demo/
-#   ./setup.sh test    install, build release and ASan+UBSan, run every test under both
+#   ./setup.sh test    install, build release and ASan+UBSan, run every test under both, and
+#                      `grains validate --quick`
 #   ./setup.sh build   install and build the release tree only
 #   ./setup.sh deps    install the packages only
 set -euo pipefail
@@ -71,9 +72,11 @@ case "${1:-}" in
     format_check
     build release grains grains_tests  # the programs the tests run; bench/ is built by build and demo
     ctest --preset release
+    # The validation cases' quick variants with their report (exit 3 if a check fails).
+    build/release/grains validate --quick --out build/release/validate-quick
     build asan
     ctest --preset asan ;;
   *)
-    sed -n '2,9p' "$0" >&2
+    sed -n '2,10p' "$0" >&2
     exit 1 ;;
 esac

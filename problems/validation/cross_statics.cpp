@@ -1,13 +1,15 @@
 // Cross-method cases 3 (a settled pile) and 4 (a grain on an incline), validation/cross/README.md.
 //
 // Case 3 (pile_2d.toml, made by make_pile.py): 48 polydisperse disks fall into a box and settle;
-// stiff md (κ ≈ 1.3e4) and cd run the same scene. Measured on each run's frames
-// (problems/compare/run_measures.hpp), averaged over t ≥ 5.1 (md has settled by t = 5): the floor
-// load (the weight Σ m g exactly, for a pile at rest: asserted for each method), the loads on the
-// side walls, z* of the last frame, and Φ = the disks' area below the height c = 0.6 h (h the mean
-// top of the two piles) over the box's area below c, with the exact area of each disk below a line.
-// Asserted: md and cd agree on Φ, z* and the side loads within the tolerances of the README,
-// set from how much these quantities vary between packings of this size.
+// stiff md (κ ≈ 1.3e4) and cd run the same scene, from several initial states (packings: the
+// file's, and the same grains with their initial velocities drawn anew). Measured on each run's
+// frames (problems/compare/run_measures.hpp), averaged over t ≥ 5.1 (md has settled by t = 5):
+// the vertical load on the walls (the weight Σ m g exactly, for a pile at rest: asserted for each
+// run), the floor's and side walls' normal loads, z* of the last frame, and Φ = the disks' area
+// below the height c = 0.6 h (h the mean top of the two piles) over the box's area below c, with
+// the exact area of each disk below a line. One packing of 48 disks is a chaotic sample: the
+// methods are compared on the means over the packings, paired by initial state, against the
+// standard error of the mean difference (README §3 gives the spreads measured).
 //
 // Case 4 (incline_2d.toml, incline_3d.toml): a grain at rest on a plane inclined at 30°, md and
 // cd, μ = 0.5 (rolls) and 0.1 (slides): the acceleration along the plane is the slope of a line
@@ -22,6 +24,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 namespace grains {
@@ -30,6 +33,15 @@ namespace {
 
 std::string g(double x) {
     return report_text::number(x);
+}
+
+// The two-sided 99 % quantile of Student's t with `dof` degrees of freedom (dof ≥ 1; the value
+// for 20 above 20, which errs on the wide side).
+double student_t_99(std::size_t dof) {
+    static constexpr double quantile[20] = {63.657, 9.925, 5.841, 4.604, 4.032, 3.707, 3.499,
+                                            3.355,  3.250, 3.169, 3.106, 3.055, 3.012, 2.977,
+                                            2.947,  2.921, 2.898, 2.878, 2.861, 2.845};
+    return quantile[std::min<std::size_t>(dof, 20) - 1];
 }
 
 // Area of a disk of radius r centred at height y below the line at height c.
@@ -42,13 +54,28 @@ struct Pile {
     RunMeasures measures;
     State<2> state;
     double top = 0.0;
+    double window_kinetic = 0.0; // largest kinetic energy over the averaging window
 };
 
-Pile settle(const Scene<2>& scene, const std::string& method, const ValidationContext& context) {
+// The averaging window: the last 15 % of the run (t ≥ 6.8 of 8).
+constexpr double pile_window = 0.85;
+// At rest over the window: kinetic energy below 10⁻⁶ n m g d throughout (the settled piles
+// measured reach 10⁻¹⁰ to 10⁻⁷).
+constexpr double pile_rest = 1e-6;
+
+Pile settle(const Scene<2>& scene, const std::string& method, const ValidationContext& context,
+            const std::string& tag) {
     Pile p;
-    const cross_case::MethodRun<2> r = cross_case::run<2>(scene, method, context, "pile");
-    p.measures = measure_run(r.file, 0, 0.85);
+    const cross_case::MethodRun<2> r = cross_case::run<2>(scene, method, context, tag);
+    p.measures = measure_run(r.file, 0, pile_window);
     p.state = r.state;
+    const std::vector<double> time = cross_case::series(r.file, "time");
+    const std::vector<double> kinetic = cross_case::series(r.file, "kinetic_energy");
+    for (std::size_t k = 0; k < time.size(); ++k) {
+        if (time[k] >= pile_window * scene.duration) {
+            p.window_kinetic = std::max(p.window_kinetic, kinetic[k]);
+        }
+    }
     for (std::size_t i = 0; i < scene.grain_count(); ++i) {
         p.top = std::max(p.top, r.state.position[i].y() + 0.5 * scene.grains.diameter[i]);
     }
@@ -62,6 +89,57 @@ double solid_fraction(const Scene<2>& scene, const State<2>& s, double c, double
     }
     return area / (width * c);
 }
+
+// Packing k of the pile: the file's grains (k = 0), or the same grains on the same lattice with
+// their initial velocities drawn anew, uniform in [−0.1, 0.1]² as make_pile.py draws them, from
+// a generator seeded by k (splitmix64: the same numbers on every platform). The grains land in a
+// different order and settle into an independent packing: the fall is chaotic.
+Scene<2> pile_packing(const Scene<2>& scene, std::size_t k) {
+    Scene<2> packing = scene;
+    if (k == 0) {
+        return packing;
+    }
+    std::uint64_t x = 0x9e3779b97f4a7c15ULL * k;
+    auto uniform = [&x] { // splitmix64 (Steele, Lea and Flood 2014), 53 bits in [0, 1)
+        std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+        return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1p-53;
+    };
+    for (Vec<2>& v : packing.initial.velocity) {
+        v = Vec<2>(0.2 * uniform() - 0.1, 0.2 * uniform() - 0.1);
+    }
+    return packing;
+}
+
+// Running mean and variance (Welford).
+struct RunningMoments {
+    double n = 0.0, m = 0.0, s = 0.0;
+    void add(double x) {
+        n += 1.0;
+        const double delta = x - m;
+        m += delta / n;
+        s += delta * (x - m);
+    }
+    double mean() const { return m; }
+    double standard_deviation() const { return n > 1.0 ? std::sqrt(s / (n - 1.0)) : 0.0; }
+};
+
+// One quantity over the packings, md and cd, and their difference packing by packing. The two
+// methods' packings separate after a few collisions, so each pair is two draws from the same
+// population; pairing them by initial state is valid whether or not they stay correlated.
+struct PileSample {
+    RunningMoments md, cd, difference;
+    void add(double x_md, double x_cd) {
+        md.add(x_md);
+        cd.add(x_cd);
+        difference.add(x_md - x_cd);
+    }
+    double mean_difference() const { return difference.mean(); }
+    double difference_error() const {
+        return difference.standard_deviation() / std::sqrt(difference.n);
+    }
+};
 
 template <int D>
 void incline(const ValidationContext& context, ValidationOutcome& out) {
@@ -107,42 +185,82 @@ void incline(const ValidationContext& context, ValidationOutcome& out) {
 
 ValidationOutcome cross_settled_pile(const ValidationContext& context) {
     ValidationOutcome out;
-    const Scene<2> scene = cross_case::load<2>(context, "pile_2d.toml");
+    const Scene<2> file_scene = cross_case::load<2>(context, "pile_2d.toml");
     double weight = 0.0;
-    for (double m : scene.grains.mass) {
-        weight += m * scene.gravity.norm();
+    for (double m : file_scene.grains.mass) {
+        weight += m * file_scene.gravity.norm();
     }
-    const double width = scene.walls[2].point.x() - scene.walls[1].point.x();
-    const Pile md = settle(scene, "md", context);
-    const Pile cd = settle(scene, "cd", context);
-    const double c = 0.3 * (md.top + cd.top);
-    const double phi_md = solid_fraction(scene, md.state, c, width);
-    const double phi_cd = solid_fraction(scene, cd.state, c, width);
+    const double width = file_scene.walls[2].point.x() - file_scene.walls[1].point.x();
     const double d_mean = 1.0;
-    for (const Pile* p : {&md, &cd}) {
-        const std::string m = p->measures.method;
-        out.relative(m + ": vertical load on the walls Σ F_y (mean over t ≥ 5.1)",
-                     -p->measures.wall_force_vector[1], weight, 1e-3,
-                     "the weight Σ m g of a pile at rest (floor and wall friction together)");
-        out.within(m + ": kinetic energy at the end / (n m g d)",
-                   p->measures.kinetic_energy / (weight * d_mean), 0.0, 1e-4,
-                   "settled: the pile is at rest");
+    const std::size_t packings = context.size == ValidationSize::quick ? 6 : 16;
+    PileSample phi, coordination, floor, side;
+    std::size_t at_rest_md = 0, at_rest_cd = 0;
+    for (std::size_t k = 0; k < packings; ++k) {
+        const Scene<2> scene = pile_packing(file_scene, k);
+        const std::string tag = "pile-" + std::to_string(k);
+        const Pile md = settle(scene, "md", context, tag);
+        const Pile cd = settle(scene, "cd", context, tag);
+        for (const Pile* p : {&md, &cd}) {
+            const std::string m = p->measures.method + ", packing " + std::to_string(k);
+            out.within(m + ": kinetic energy at the end / (n m g d)",
+                       p->measures.kinetic_energy / (weight * d_mean), 0.0, 1e-4,
+                       "settled: the pile is at rest");
+            // The loads balance the weight in a pile at rest; one that still moves in the window
+            // (a late avalanche, a rolling rattler) carries its grains' m a as well.
+            if (p->window_kinetic <= pile_rest * weight * d_mean) {
+                out.relative(m + ": vertical load on the walls Σ F_y (mean over t ≥ 6.8)",
+                             -p->measures.wall_force_vector[1], weight, 1e-3,
+                             "the weight Σ m g of a pile at rest (floor and wall friction "
+                             "together)");
+                ++(p == &md ? at_rest_md : at_rest_cd);
+            } else {
+                out.notes.push_back(m + ": still moving over t ≥ 6.8 (largest kinetic energy " +
+                                    g(p->window_kinetic / (weight * d_mean)) +
+                                    " n m g d): its wall loads are not checked against the "
+                                    "weight");
+            }
+        }
+        const double c = 0.3 * (md.top + cd.top);
+        phi.add(solid_fraction(scene, md.state, c, width),
+                solid_fraction(scene, cd.state, c, width));
+        coordination.add(md.measures.coordination, cd.measures.coordination);
+        floor.add(md.measures.wall_forces[0] / weight, cd.measures.wall_forces[0] / weight);
+        side.add((md.measures.wall_forces[1] + md.measures.wall_forces[2]) / weight,
+                 (cd.measures.wall_forces[1] + cd.measures.wall_forces[2]) / weight);
     }
-    out.relative("md: Φ below 0.6 h", phi_md, phi_cd, 0.03, "cd's Φ (tolerance: README §3)");
-    out.relative("md: z*", md.measures.coordination, cd.measures.coordination, 0.15,
-                 "cd's z* (tolerance: README §3)");
-    out.relative("md: normal load on the floor (mean over t ≥ 5.1)", md.measures.wall_forces[0],
-                 cd.measures.wall_forces[0], 0.05, "cd's floor load (tolerance: README §3)");
-    const double side_md = md.measures.wall_forces[1] + md.measures.wall_forces[2];
-    const double side_cd = cd.measures.wall_forces[1] + cd.measures.wall_forces[2];
-    out.notes.push_back("h = " + g(md.top) + " (md), " + g(cd.top) + " (cd); Φ = " + g(phi_md) +
-                        " (md), " + g(phi_cd) + " (cd); z* = " + g(md.measures.coordination) +
-                        " (md), " + g(cd.measures.coordination) + " (cd); floor load " +
-                        g(md.measures.wall_forces[0]) + " (md), " + g(cd.measures.wall_forces[0]) +
-                        " (cd), weight " + g(weight) + "; side-wall normal loads " + g(side_md) +
-                        " (md), " + g(side_cd) +
-                        " (cd), not asserted: they depend on how friction was mobilised while "
-                        "the pile settled (README §3)");
+    const std::string over = " over " + std::to_string(packings) + " packings";
+    for (const auto& [method, count] : {std::pair{"md", at_rest_md}, {"cd", at_rest_cd}}) {
+        out.within(std::string(method) + ": packings at rest over t ≥ 6.8, fraction",
+                   static_cast<double>(count) / static_cast<double>(packings), 0.5, 1.0,
+                   "at least half the packings have settled by then (README §3)");
+    }
+    // Paired by packing, the mean difference over K packings is t-distributed with K − 1 degrees
+    // of freedom about the methods' true difference: zero if they give the same packings
+    // statistically, which is the claim. Each quantity is tested at 99 %.
+    const double t = student_t_99(packings - 1);
+    const std::string rule = "md − cd, paired by packing: |mean| ≤ t₀.₉₉(" +
+                             std::to_string(packings - 1) + ") = " + g(t) +
+                             " standard errors of the mean difference (README §3)";
+    out.absolute("md − cd: Φ below 0.6 h, mean" + over, phi.mean_difference(), 0.0,
+                 t * phi.difference_error(), rule);
+    out.absolute("md − cd: z*, mean" + over, coordination.mean_difference(), 0.0,
+                 t * coordination.difference_error(), rule);
+    out.absolute("md − cd: floor load / weight, mean" + over, floor.mean_difference(), 0.0,
+                 t * floor.difference_error(), rule);
+    for (const auto& [name, sample] : {std::pair<std::string, const PileSample*>{"Φ", &phi},
+                                       {"z*", &coordination},
+                                       {"floor load / weight", &floor},
+                                       {"side-wall normal loads / weight", &side}}) {
+        out.notes.push_back(name + over + ": md " + g(sample->md.mean()) + " ± " +
+                            g(sample->md.standard_deviation()) + ", cd " + g(sample->cd.mean()) +
+                            " ± " + g(sample->cd.standard_deviation()) +
+                            " (standard deviations between packings); md − cd " +
+                            g(sample->mean_difference()) + " ± " + g(sample->difference_error()) +
+                            " (standard error)");
+    }
+    out.notes.push_back("side-wall loads are not asserted: they depend on how friction was "
+                        "mobilised while the pile settled, and so does the floor's share of the "
+                        "weight packing by packing (README §3)");
     return out;
 }
 
