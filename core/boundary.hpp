@@ -87,6 +87,10 @@ struct Wall {
     Vec<D> velocity = Vec<D>::Zero();
     double youngs_modulus = 0.0;
     double poisson_ratio = -1.0;
+
+    // The reference point at time t: the one law of a wall's imposed motion, which every method
+    // and the neighbour search use.
+    Vec<D> point_at(double t) const { return point + velocity * t; }
 };
 
 } // namespace grains

@@ -183,7 +183,7 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
     max_displacement2_ = max2;
     state.time = time;
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-        state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
+        state.wall_point[w] = scene_.walls[w].point_at(state.time);
     }
     // Percussions of the step, kept with the candidates for the next warm start.
     for (std::size_t c = 0; c < active_.size(); ++c) {

@@ -150,7 +150,7 @@ void EdEngine<D>::synchronise(double t, State<D>& out) const {
         scene_.box.wrap(out.position[g], out.image[g]);
     }
     for (std::size_t w = 0; w < scene_.wall_count(); ++w) {
-        out.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * t;
+        out.wall_point[w] = scene_.walls[w].point_at(t);
     }
     out.time = t;
 }

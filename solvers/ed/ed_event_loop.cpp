@@ -212,7 +212,7 @@ void EdEngine<D>::predict(std::uint32_t i) {
     if (!fixed_i) {
         for (std::uint32_t w = 0; w < scene_.walls.size(); ++w) {
             const Wall<D>& wall = scene_.walls[w];
-            const Vec<D> p = wall.point + wall.velocity * now_;
+            const Vec<D> p = wall.point_at(now_);
             const double h0 = (fi.x - p).dot(wall.normal) - fi.radius;
             const double rate = (fi.v - wall.velocity).dot(wall.normal);
             const double tau = first_entry_quadratic(h0, rate, ai.dot(wall.normal));
@@ -384,7 +384,7 @@ template <int D>
 void EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
     Flight<D>& fi = flight_[i];
     const Wall<D>& wall = scene_.walls[w];
-    const Vec<D> p = wall.point + wall.velocity * now_;
+    const Vec<D> p = wall.point_at(now_);
     const double gap = (fi.x - p).dot(wall.normal) - fi.radius;
     const std::uint32_t body = static_cast<std::uint32_t>(n_ + w);
     if (-gap > model_.overlap_tolerance) {

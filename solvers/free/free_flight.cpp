@@ -32,7 +32,7 @@ void FreeFlight<D>::advance(State<D>& state, double until) {
         scene_.box.wrap(state.position[i], state.image[i]);
     }
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-        state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * until;
+        state.wall_point[w] = scene_.walls[w].point_at(until);
     }
     state.time = until;
     ++steps_;

@@ -130,7 +130,7 @@ void MolecularDynamics<D>::finish_step(State<D>& state, double time) {
     ++step_;
     state.time = time;
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-        state.wall_point[w] = scene_.walls[w].point + scene_.walls[w].velocity * state.time;
+        state.wall_point[w] = scene_.walls[w].point_at(state.time);
     }
     if (list_.stale(max_displacement2_, state)) {
         rebuild(state);
