@@ -1,0 +1,45 @@
+#pragma once
+// Statistics of a time series sampled at equal intervals (docs/theory/statistics.md): the mean
+// with its standard error for correlated samples, by blocking, and the start of the steady state,
+// by MSER-5.
+//
+// Blocking (Flyvbjerg and Petersen 1989): averaging neighbours in pairs, level after level,
+// leaves the mean unchanged and makes the block means less and less correlated; once they are
+// uncorrelated, s²/(n − 1) of the block means is the variance of the mean. The level is chosen by
+// Jonsson's test (2018): the first level from which on the lag-one autocovariances of the block
+// means are compatible with zero, at 99 % (a χ² test on the statistics M_j).
+//
+// MSER-5 (White 1997; White, Cobb and Spratt 2000): the series is cut into batches of 5 samples;
+// the truncation d (in batches, over the first half) minimises the squared standard error of the
+// mean of the batches kept, Σ_{i ≥ d} (b_i − b̄_d)² / (m − d)²; the steady state starts at 5 d.
+#include <cstddef>
+#include <span>
+
+namespace grains {
+
+struct BlockedMean {
+    double mean = 0.0;
+    double standard_error = 0.0;   // of the mean
+    std::size_t samples = 0;       // used (the last 2^d of the series)
+    std::size_t level = 0;         // blocking level chosen: blocks of 2^level samples
+    bool converged = false;        // a level passed the test with at least 4 blocks left
+    double correlation_time = 0.0; // τ_int = N se² / (2 s²), in samples: ½ if uncorrelated
+};
+
+// Mean and standard error of x by blocking. The series is used from its end, on the largest
+// power-of-two number of samples it has (the start of a series is the part least likely to be
+// in the steady state). Fewer than 16 samples: the plain standard error, converged = false.
+// When no level passes, the error of the last level with 16 blocks is given, converged = false
+// (it is then a lower bound: the series is too short for its correlation time).
+BlockedMean blocked_mean(std::span<const double> x);
+
+struct SteadyState {
+    std::size_t start = 0; // first sample of the steady state
+    bool found = false;    // false when the minimum falls at the end of the half searched:
+                           // the series has not settled (or is too short: fewer than 50 samples)
+};
+
+// MSER-5 truncation point of x.
+SteadyState mser5(std::span<const double> x);
+
+} // namespace grains
