@@ -156,4 +156,30 @@ SteadyState mser5(std::span<const double> x) {
     return r;
 }
 
+double geweke_z(std::span<const double> x) {
+    const std::size_t n = x.size();
+    const std::size_t a = n / 10;
+    if (a < 2) {
+        return 0.0;
+    }
+    const BlockedMean first = blocked_mean(x.subspan(0, a));
+    const BlockedMean last = blocked_mean(x.subspan(n - n / 2));
+    const double difference = first.mean - last.mean;
+    const double scale = std::max(std::abs(first.mean), std::abs(last.mean));
+    if (std::abs(difference) <= 1e-12 * scale) {
+        return 0.0;
+    }
+    const double error = std::sqrt(first.standard_error * first.standard_error +
+                                   last.standard_error * last.standard_error);
+    return error > 0.0 ? difference / error : INFINITY;
+}
+
+SteadyState steady_state(std::span<const double> x) {
+    SteadyState s = mser5(x);
+    if (s.found && std::abs(geweke_z(x.subspan(s.start))) > 3.0) {
+        s.found = false;
+    }
+    return s;
+}
+
 } // namespace grains

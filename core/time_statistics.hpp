@@ -12,6 +12,7 @@
 // MSER-5 (White 1997; White, Cobb and Spratt 2000): the series is cut into batches of 5 samples;
 // the truncation d (in batches, over the first half) minimises the squared standard error of the
 // mean of the batches kept, Σ_{i ≥ d} (b_i − b̄_d)² / (m − d)²; the steady state starts at 5 d.
+// What is kept is then checked for a drift by Geweke's diagnostic (steady_state).
 #include <cstddef>
 #include <span>
 
@@ -41,5 +42,15 @@ struct SteadyState {
 
 // MSER-5 truncation point of x.
 SteadyState mser5(std::span<const double> x);
+
+// Geweke's diagnostic (1992) on x: z = (x̄_A − x̄_B)/√(se_A² + se_B²) between its first 10 % and
+// its last 50 %, the standard errors by blocking; 0 when the two means agree to round-off
+// (10⁻¹² of their size).
+double geweke_z(std::span<const double> x);
+
+// Where x is steady: the MSER-5 start, found only if the part kept also passes Geweke's
+// diagnostic (|z| ≤ 3). MSER-5 alone cuts transients that decay; a series that keeps drifting
+// (growing as t², say) can have its smallest MSER at no truncation at all.
+SteadyState steady_state(std::span<const double> x);
 
 } // namespace grains

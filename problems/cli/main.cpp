@@ -1,10 +1,12 @@
-// The grains command line: run, check, demo, solve, compare, validate (docs/user-guide.md).
+// The grains command line: run, check, demo, solve, compare, validate, measure
+// (docs/user-guide.md).
 //
 // Exit codes: 0 success, 1 bad input (scene file, --set, command line; one line on stderr),
 // 2 the run failed (divergence, output error; the output file keeps what was written; for
 // compare: no method ran to the end), 3 validate: a validation check failed.
 #include "core/errors.hpp"
 #include "problems/cli/commands.hpp"
+#include "problems/cli/measure_command.hpp"
 #include "problems/cli/solve_command.hpp"
 #include "problems/cli/validate_command.hpp"
 #include "problems/compare/compare.hpp"
@@ -102,6 +104,16 @@ int main(int argc, char** argv) {
     validate_app->add_option("--only", validate.only, "case or suite ids (cross/incline, md, …)")
         ->delimiter(',');
 
+    MeasureCommand measure;
+    CLI::App* measure_app = app.add_subcommand(
+        "measure", "statistics of a run file's series: steady state, means and error bars");
+    measure_app->add_option("run", measure.run, "run file (HDF5)")->required();
+    measure_app->add_option("--from", measure.from,
+                            "start of the averages (default: each series' MSER-5 start)");
+    measure_app->add_option("--series", measure.series, "comma-separated series (default: all)")
+        ->delimiter(',');
+    measure_app->add_option("--csv", measure.csv, "also write the table to this CSV file");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -126,6 +138,9 @@ int main(int argc, char** argv) {
         }
         if (*validate_app) {
             return validate_command(validate, std::cout);
+        }
+        if (*measure_app) {
+            return measure_command(measure, std::cout);
         }
         return demo_command(demo, std::cout);
     } catch (const SceneError& e) {

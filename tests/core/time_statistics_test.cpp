@@ -143,3 +143,29 @@ TEST_CASE("MSER-5: the steady state starts after the transient", "[core][statist
     CHECK_FALSE(mser5(ramp).found);
     CHECK_FALSE(mser5(std::vector<double>(20, 1.0)).found);
 }
+
+TEST_CASE("steady state: MSER-5 with Geweke's drift check", "[core][statistics]") {
+    NormalDeviates normal(17);
+    // The transient of the MSER-5 case: cut, and the rest passes Geweke's diagnostic.
+    std::vector<double> transient(20000), flat(20000), growth(400), constant(400, 0.375 * M_PI);
+    for (std::size_t k = 0; k < transient.size(); ++k) {
+        transient[k] = 0.8 + 5.0 * std::exp(-static_cast<double>(k) / 200.0) + 0.1 * normal();
+        flat[k] = 0.8 + 0.1 * normal();
+    }
+    CHECK(steady_state(transient).found);
+    CHECK(steady_state(flat).found);
+    CHECK(std::abs(geweke_z(flat)) < 3.0);
+    // A series growing as t² to the end: MSER-5's smallest value is at no truncation at all, but
+    // the drift check refuses it.
+    for (std::size_t k = 0; k < growth.size(); ++k) {
+        const double t = 0.01 * static_cast<double>(k);
+        growth[k] = 1.0 + t * t;
+    }
+    CHECK(mser5(growth).found);
+    CHECK_FALSE(steady_state(growth).found);
+    // A constant up to round-off is steady from its start.
+    constant[100] = std::nextafter(constant[100], 2.0);
+    CHECK(geweke_z(constant) == 0.0);
+    CHECK(steady_state(constant).found);
+    CHECK(steady_state(constant).start == 0);
+}
