@@ -10,11 +10,14 @@
 // with s nonzero only on periodic axes. In contact keys the shift is stored in its
 // wrap-invariant form  s' = s + n_i − n_j  (n = image counters), which does not change when
 // either grain is wrapped.
+#include "core/errors.hpp"
+#include "core/number_text.hpp"
 #include "core/space.hpp"
 
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 namespace grains {
 
@@ -39,6 +42,8 @@ struct Box {
         return false;
     }
 
+    static constexpr double max_wraps = 1 << 30;
+
     // Wraps x into [lower, upper) on periodic axes, counting the wraps in n. A non-finite
     // coordinate is left alone: divergence is the method's to report, not the box's.
     void wrap(Vec<D>& x, ImageCount<D>& n) const {
@@ -51,6 +56,14 @@ struct Box {
                 continue;
             }
             const double k = std::floor((x[a] - lower[a]) / L);
+            // Image counters are 32-bit, and x − k L keeps no digit of x once k L is 2⁵³ times
+            // L: a grain that far out has diverged (a velocity far too large for the step).
+            if (!(std::abs(k) < max_wraps)) {
+                throw RunFailure("a grain reached " + six_digits(x[a]) + " on periodic axis " +
+                                 std::to_string(a) + ", " + six_digits(k) +
+                                 " box lengths away: the run diverged " +
+                                 "(a velocity too large for the time step)");
+            }
             x[a] -= k * L;
             n[a] += static_cast<std::int32_t>(k);
             // Rounding can leave x exactly on the upper face or a hair below the lower one.

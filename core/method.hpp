@@ -19,6 +19,8 @@
 #include "core/scene.hpp"
 #include "core/state.hpp"
 
+#include <chrono>
+
 #include <functional>
 #include <span>
 #include <string>
@@ -71,8 +73,32 @@ class Method {
         }
     }
 
+    // Called by a stepping method at every step: reports progress about every 0.1 s of wall
+    // time, whatever a step costs (a fixed count of steps between reports is minutes when
+    // steps are slow, and a run that reports nothing is indistinguishable from a hang). The
+    // stride in steps between two looks at the clock adapts: doubled while reports come
+    // faster than every 50 ms, halved when slower than 200 ms.
+    void tick_progress(double time) {
+        if (!progress_ || ++ticks_ < stride_) {
+            return;
+        }
+        ticks_ = 0;
+        const auto now = std::chrono::steady_clock::now();
+        const double since = std::chrono::duration<double>(now - last_tick_).count();
+        last_tick_ = now;
+        if (since < 0.05 && stride_ < (std::uint64_t{1} << 40)) {
+            stride_ *= 2;
+        } else if (since > 0.2 && stride_ > 1) {
+            stride_ /= 2;
+        }
+        progress_(time);
+    }
+
   private:
     std::function<void(double)> progress_;
+    std::uint64_t ticks_ = 0;
+    std::uint64_t stride_ = 1;
+    std::chrono::steady_clock::time_point last_tick_ = std::chrono::steady_clock::now();
 };
 
 } // namespace grains

@@ -1,6 +1,7 @@
 #include "core/run_loop.hpp"
 
 #include "core/errors.hpp"
+#include "core/number_text.hpp"
 #include "core/observables.hpp"
 #include "core/run_writer.hpp"
 
@@ -21,18 +22,53 @@ double RunSummary::last(const std::string& series) const {
 }
 
 std::vector<double> output_times(double duration, double interval) {
-    std::vector<double> times;
-    // k·Δ rather than an accumulated sum, so that the instants carry no drift; the relative
-    // slack keeps an instant that is duration up to round-off.
-    const double count = std::floor(duration / interval * (1.0 + 1e-12));
-    for (double k = 0; k <= count; ++k) {
-        times.push_back(std::min(k * interval, duration));
-    }
-    if (duration - times.back() > 1e-12 * duration) {
-        times.push_back(duration);
+    const auto count = static_cast<std::size_t>(output_instant_count(duration, interval));
+    std::vector<double> times(count);
+    for (std::size_t k = 0; k < count; ++k) {
+        times[k] = output_instant(k, duration, interval);
     }
     return times;
 }
+
+namespace {
+
+template <int D>
+bool finite_spin(const Spin<D>& w) {
+    if constexpr (D == 2) {
+        return std::isfinite(w);
+    } else {
+        return w.allFinite();
+    }
+}
+
+template <int D>
+bool finite_orientation(const Orientation<D>& q) {
+    if constexpr (D == 2) {
+        return std::isfinite(q);
+    } else {
+        return q.coeffs().allFinite();
+    }
+}
+
+// Every method's state is checked at every output instant, so that no method can end
+// "completed" with NaN or ∞ in its last frame; md also checks at every step (its own
+// diagnostic), the others rely on this one.
+template <int D>
+void check_finite(const State<D>& state, const std::string& method, double last_good) {
+    for (std::size_t i = 0; i < state.size(); ++i) {
+        const bool ok = state.position[i].allFinite() && state.velocity[i].allFinite() &&
+                        finite_spin<D>(state.angular_velocity[i]) &&
+                        finite_orientation<D>(state.orientation[i]);
+        if (!ok) {
+            throw RunFailure(
+                method + " diverged: grain " + std::to_string(i) +
+                " has a non-finite position, velocity or spin at t = " + six_digits(state.time) +
+                " (the last good frame is t = " + six_digits(last_good) + ")");
+        }
+    }
+}
+
+} // namespace
 
 template <int D>
 RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& options) {
@@ -76,13 +112,20 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
         ++summary.frames;
     };
 
-    const std::vector<double> times = output_times(scene.duration, scene.output_interval);
+    // The instants are computed one by one: the list of them may be long (up to
+    // max_output_frames, core/scene_limits.hpp).
+    const auto instants =
+        static_cast<std::size_t>(output_instant_count(scene.duration, scene.output_interval));
     try {
         method.start(state);
         record();
-        for (std::size_t k = 1; k < times.size(); ++k) {
-            method.advance(state, times[k]);
+        for (std::size_t k = 1; k < instants; ++k) {
+            method.advance(state, output_instant(k, scene.duration, scene.output_interval));
+            check_finite<D>(state, method.name(), summary.simulated_time);
             record();
+            if (options.progress) {
+                options.progress(state.time);
+            }
         }
         if (writer) {
             writer->finish("completed");

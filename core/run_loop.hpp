@@ -9,6 +9,9 @@
 // A RunFailure thrown by the method ends the run: the file keeps every frame written so far,
 // gains the method's last good state as a final frame if the method restored it, and its status
 // attribute says why the run failed.
+// A state with a non-finite position, velocity, spin or orientation at an output instant is a
+// RunFailure of the driver's own, whatever the method: it is not written, so the file ends on
+// the last finite frame.
 #include "core/method.hpp"
 #include "core/scene.hpp"
 
@@ -48,7 +51,8 @@ struct RunResult {
     State<D> state; // at the end of the run (or the last good state after a failure)
 };
 
-// The output instants of a scene (see above).
+// The output instants of a scene (see above), as a list; the driver itself computes them one
+// by one (core/scene.hpp output_instant).
 std::vector<double> output_times(double duration, double interval);
 
 template <int D>

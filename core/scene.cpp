@@ -1,7 +1,9 @@
 #include "core/scene.hpp"
 
 #include "core/errors.hpp"
+#include "core/scene_limits.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -29,6 +31,36 @@ void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, 
 
 namespace {
 
+// k·Δ for k = 0 … last_index, then duration itself if it is not among them; the relative slack
+// keeps an instant that is duration up to round-off.
+double last_index(double duration, double interval) {
+    return std::floor(duration / interval * (1.0 + 1e-12));
+}
+
+bool duration_appended(double duration, double interval) {
+    return duration - std::min(last_index(duration, interval) * interval, duration) >
+           1e-12 * duration;
+}
+
+} // namespace
+
+double output_instant_count(double duration, double interval) {
+    const double last = last_index(duration, interval);
+    if (!std::isfinite(last)) {
+        return last;
+    }
+    return last + 1.0 + (duration_appended(duration, interval) ? 1.0 : 0.0);
+}
+
+double output_instant(std::size_t k, double duration, double interval) {
+    // k·Δ rather than an accumulated sum, so that the instants carry no drift.
+    const double t = static_cast<double>(k) * interval;
+    return static_cast<double>(k) > last_index(duration, interval) ? duration
+                                                                   : std::min(t, duration);
+}
+
+namespace {
+
 template <int D>
 bool finite(const Vec<D>& v) {
     return v.allFinite();
@@ -41,6 +73,30 @@ bool finite(const Vec<D>& v) {
 } // namespace
 
 template <int D>
+double default_skin(const Scene<D>& scene) {
+    const std::vector<double>& d = scene.grains.diameter;
+    if (d.empty()) {
+        return 0.1;
+    }
+    double sum = 0.0;
+    double d_max = 0.0;
+    for (double x : d) {
+        sum += x;
+        d_max = std::max(d_max, x);
+    }
+    double skin = 0.1 * sum / static_cast<double>(d.size());
+    if (scene.box.defined) {
+        for (int a = 0; a < D; ++a) {
+            if (scene.box.periodic[a]) {
+                const double room = 0.5 * (scene.box.upper[a] - scene.box.lower[a]) - d_max;
+                skin = std::min(skin, 0.5 * room);
+            }
+        }
+    }
+    return skin;
+}
+
+template <int D>
 void validate(const Scene<D>& scene) {
     std::ostringstream why;
     if (!(scene.duration > 0.0) || !std::isfinite(scene.duration)) {
@@ -48,6 +104,9 @@ void validate(const Scene<D>& scene) {
     }
     if (!(scene.output_interval > 0.0) || !std::isfinite(scene.output_interval)) {
         fail("output_interval must be > 0");
+    }
+    if (output_instant_count(scene.duration, scene.output_interval) > max_output_frames) {
+        fail("output_interval gives more than 1e7 output frames (the limit)");
     }
     if (!finite<D>(scene.gravity)) {
         fail("gravity must be finite");
@@ -67,6 +126,10 @@ void validate(const Scene<D>& scene) {
         }
         if (!(g.density[i] > 0.0) || !std::isfinite(g.density[i])) {
             fail(grain + "density must be > 0");
+        }
+        if (!(g.mass[i] > 0.0) || !std::isfinite(g.mass[i]) || !(g.inertia[i] > 0.0) ||
+            !std::isfinite(g.inertia[i])) {
+            fail(grain + "mass and moment of inertia must be finite and > 0");
         }
         if (!finite<D>(s.position[i]) || !finite<D>(s.velocity[i])) {
             fail(grain + "position and velocity must be finite");
@@ -111,6 +174,8 @@ template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, double, doub
                            const Orientation<2>&, bool);
 template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double, const Spin<3>&,
                            const Orientation<3>&, bool);
+template double default_skin<2>(const Scene<2>&);
+template double default_skin<3>(const Scene<3>&);
 template void validate<2>(const Scene<2>&);
 template void validate<3>(const Scene<3>&);
 

@@ -129,6 +129,18 @@ void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, 
                double density, const Spin<D>& angular_velocity = zero_spin<D>(),
                const Orientation<D>& orientation = identity_orientation<D>(), bool fixed = false);
 
+// The number of output instants t_k of a run (core/run_loop.hpp), as a double: +∞ or a count
+// beyond any integer type for a tiny interval.
+double output_instant_count(double duration, double interval);
+// The instant t_k, k < output_instant_count(duration, interval).
+double output_instant(std::size_t k, double duration, double interval);
+
+// The default skin of md's and cd's neighbour lists: 0.1 × the mean diameter, capped at half
+// the room a periodic axis leaves (L/2 − d_max), since the neighbour search needs
+// L > 2 (d_max + skin) on periodic axes.
+template <int D>
+double default_skin(const Scene<D>& scene);
+
 // Checks the physical ranges and the consistency of a scene built in C++ (the file reader
 // checks each key as it reads it, with the key's position in the file). Throws SceneError.
 template <int D>
@@ -138,6 +150,8 @@ extern template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, doubl
                                   const Spin<2>&, const Orientation<2>&, bool);
 extern template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double,
                                   const Spin<3>&, const Orientation<3>&, bool);
+extern template double default_skin<2>(const Scene<2>&);
+extern template double default_skin<3>(const Scene<3>&);
 extern template void validate<2>(const Scene<2>&);
 extern template void validate<3>(const Scene<3>&);
 

@@ -1,8 +1,10 @@
 #include "core/scene_overrides.hpp"
 
 #include "core/errors.hpp"
+#include "core/scene_limits.hpp"
 
 #include <cctype>
+#include <limits>
 #include <vector>
 
 namespace grains {
@@ -11,8 +13,16 @@ namespace {
 
 struct PathStep {
     std::string key;
-    long index = -1; // >= 0 when the step selects an entry of an array of tables
+    long index = -1;    // >= 0 when the step selects an entry of an array of tables
+    std::string digits; // the index as written, for messages
 };
+
+// An index of more digits than any array could hold is kept as out of range rather than
+// converted (std::stol would throw on it).
+long index_of(const std::string& digits) {
+    constexpr std::size_t max_digits = 12;
+    return digits.size() > max_digits ? std::numeric_limits<long>::max() : std::stol(digits);
+}
 
 [[noreturn]] void bad(const std::string& assignment, const std::string& what) {
     throw SceneError("--set " + assignment + ": " + what);
@@ -38,17 +48,21 @@ std::vector<PathStep> parse_path(const std::string& path, const std::string& ass
             if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) {
                 bad(assignment, "malformed index in '" + token + "'");
             }
-            steps.push_back({token.substr(0, bracket), -1});
-            steps.push_back({"", std::stol(digits)});
+            steps.push_back({token.substr(0, bracket), -1, ""});
+            steps.push_back({"", index_of(digits), digits});
         } else if (!steps.empty() && token.find_first_not_of("0123456789") == std::string::npos) {
-            steps.push_back({"", std::stol(token)});
+            steps.push_back({"", index_of(token), token});
         } else {
-            steps.push_back({token, -1});
+            steps.push_back({token, -1, ""});
         }
         if (end == std::string::npos) {
             break;
         }
         pos = end + 1;
+    }
+    if (steps.size() > static_cast<std::size_t>(max_nesting_depth)) {
+        bad(assignment, "the key has " + std::to_string(steps.size()) + " parts: at most " +
+                            std::to_string(max_nesting_depth) + " are allowed");
     }
     if (steps.back().index >= 0) {
         bad(assignment, "the key must end with a name, not an index");
@@ -111,9 +125,13 @@ void apply_override(toml::table& document, const std::string& assignment) {
             }
             const long k = steps[s + 1].index;
             if (k >= static_cast<long>(array->size())) {
-                bad(assignment, "there " + std::string(array->size() == 1 ? "is " : "are ") +
-                                    std::to_string(array->size()) + " [[" + step.key +
-                                    "]] entries, index " + std::to_string(k) + " is out of range");
+                const std::string range =
+                    array->empty() ? "none" : "0 … " + std::to_string(array->size() - 1);
+                bad(assignment, "index " + steps[s + 1].digits + " of [[" + step.key +
+                                    "]] is out of range: there " +
+                                    std::string(array->size() == 1 ? "is " : "are ") +
+                                    std::to_string(array->size()) + " entries (indices " + range +
+                                    ")");
             }
             table = array->get(static_cast<std::size_t>(k))->as_table();
             walked += "." + std::to_string(k);

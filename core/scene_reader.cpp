@@ -1,6 +1,7 @@
 #include "core/scene_reader.hpp"
 
 #include "core/errors.hpp"
+#include "core/scene_limits.hpp"
 #include "core/scene_overrides.hpp"
 #include "core/toml_fields.hpp"
 
@@ -177,6 +178,26 @@ void read_walls(Scene<D>& scene, const toml::array* walls, const std::string& pa
     }
 }
 
+// Every method divides by masses and moments of inertia, and md's step derives from them: a
+// diameter or density in range may still give 0 (underflow) or ∞. The key blamed is the one
+// that does it: the density if it alone (at unit diameter) gives no finite mass.
+template <int D>
+void check_mass(TomlFields& f, double diameter, double density) {
+    const double m = grain_mass<D>(diameter, density);
+    const double inertia = grain_inertia<D>(m, diameter);
+    const auto usable = [](double x) { return x > 0.0 && std::isfinite(x); };
+    if (usable(m) && usable(inertia)) {
+        return;
+    }
+    const double unit = grain_mass<D>(1.0, density);
+    const bool density_alone = !usable(unit) || !usable(grain_inertia<D>(unit, 1.0));
+    std::ostringstream why;
+    why << "with " << (density_alone ? "diameter " : "density ")
+        << (density_alone ? diameter : density) << " gives a mass of " << m
+        << " and a moment of inertia of " << inertia << ": both must be finite and > 0";
+    f.fail(density_alone ? "density" : "diameter", why.str());
+}
+
 template <int D>
 void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& path,
                  std::string_view text) {
@@ -193,6 +214,7 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
         const double diameter = f.number("diameter", Range::positive());
         const double density = f.number("density", Range::positive());
         const bool fixed = f.boolean("fixed", false);
+        check_mass<D>(f, diameter, density);
         for (int a = 0; a < D; ++a) {
             if (box.periodic[a] && !(position[a] >= box.lower[a] && position[a] < box.upper[a])) {
                 std::ostringstream why;
@@ -203,6 +225,30 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
         }
         f.finish();
         add_grain<D>(scene, position, velocity, diameter, density, spin, orientation, fixed);
+    }
+}
+
+// The neighbour search of md and cd needs L > 2 (d_max + skin) on periodic axes: a skin given
+// in the scene is checked here, where its position is known (the defaults fit by
+// construction, core/scene.hpp default_skin).
+template <int D>
+void check_skin(const TomlFields& f, std::string_view key, const Scene<D>& scene, double skin) {
+    if (!f.has(key) || !scene.box.defined) {
+        return;
+    }
+    double d_max = 0.0;
+    for (double d : scene.grains.diameter) {
+        d_max = std::max(d_max, d);
+    }
+    for (int a = 0; a < D; ++a) {
+        const double L = scene.box.upper[a] - scene.box.lower[a];
+        if (scene.box.periodic[a] && !(L > 2.0 * (d_max + skin))) {
+            std::ostringstream why;
+            why << "must be below L/2 − d_max = " << 0.5 * L - d_max << " (periodic axis "
+                << axis_name(a) << " of length " << L << ", largest diameter " << d_max
+                << "), or a grain could meet two images of another";
+            f.fail(key, why.str());
+        }
     }
 }
 
@@ -220,11 +266,13 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
         scene.md.allow_initial_overlap = f.boolean("allow_initial_overlap", false);
         scene.md.skin = f.number("skin", Range::non_negative(), -1.0);
         scene.md.reference_speed = f.number("reference_speed", Range::positive(), 0.0);
+        check_skin<D>(f, "skin", scene, scene.md.skin);
         f.finish();
     }
     if (const toml::table* t = sub_table(top, "cd")) {
         TomlFields f(*t, "[cd]", path, text);
-        scene.cd.timestep = f.number("timestep", Range::non_negative(), 0.0);
+        // Absent, cd cannot run the scene (other methods can); written, it must be a step.
+        scene.cd.timestep = f.number("timestep", Range::positive(), 0.0);
         scene.cd.theta = f.number("theta", {0.0, 1.0, true, false}, 0.5);
         scene.cd.solver = f.choice("solver", {"nsgs", "apgd"}, std::string("nsgs"));
         scene.cd.tolerance = f.number("tolerance", Range::positive(), 1e-10);
@@ -236,6 +284,7 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
         scene.cd.fail_on_max_iterations = f.boolean("fail_on_max_iterations", false);
         scene.cd.apgd_coulomb_correction = f.boolean("apgd_coulomb_correction", true);
         scene.cd.detection_distance = f.number("detection_distance", Range::positive(), -1.0);
+        check_skin<D>(f, "detection_distance", scene, scene.cd.detection_distance);
         scene.cd.initial_overlap = f.number("initial_overlap", Range::closed(0.0, 0.1), 1e-3);
         scene.cd.fclib_dump = f.string("fclib_dump", std::string());
         scene.cd.fclib_dump_step =
@@ -300,6 +349,14 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
     if (scene.output_interval > scene.duration) {
         top.fail("output_interval", "must not exceed duration");
     }
+    const double frames = output_instant_count(scene.duration, scene.output_interval);
+    if (frames > max_output_frames) {
+        std::ostringstream why;
+        why << "gives " << frames << " output frames over duration " << scene.duration
+            << ": at most " << static_cast<long long>(max_output_frames)
+            << " are allowed (docs/scene-file.md, \"Input limits\")";
+        top.fail("output_interval", why.str());
+    }
     scene.seed = static_cast<std::uint64_t>(
         top.integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1));
     scene.gravity = top.vector<D>("gravity", Vec<D>::Zero());
@@ -322,6 +379,7 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
 AnyScene read_scene_text(std::string_view text, std::string_view source_name,
                          std::span<const std::string> overrides) {
     const std::string path(source_name);
+    check_nesting(text, path);
     toml::table doc;
     try {
         doc = toml::parse(text, path);

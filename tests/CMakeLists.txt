@@ -15,8 +15,10 @@ file(GLOB_RECURSE GRAINS_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_
 # optimisation until measured (ctest's times of both builds, side by side).
 set(GRAINS_TESTS_UNOPTIMISED_UNDER_SANITIZERS
   core/contact_components_test.cpp core/contact_network_test.cpp core/initial_overlaps_test.cpp
+  core/method_test.cpp
   core/packing_measures_test.cpp core/run_loop_test.cpp core/run_reader_test.cpp
-  core/run_writer_test.cpp core/scene_reader_test.cpp core/scene_test.cpp core/xdmf_test.cpp
+  core/run_writer_test.cpp core/scene_limits_test.cpp core/scene_reader_test.cpp
+  core/scene_test.cpp core/xdmf_test.cpp
   laws/coulomb_test.cpp laws/hertz_damping_test.cpp laws/hertz_impact_test.cpp
   laws/hertz_mindlin_test.cpp laws/linear_dashpot_test.cpp laws/tangential_history_test.cpp
   problems/cli_test.cpp problems/compare_test.cpp

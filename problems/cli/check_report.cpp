@@ -2,9 +2,12 @@
 
 #include "problems/cli/report_text.hpp"
 
+#include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
+#include "core/scene_limits.hpp"
 #include "laws/hertz_impact.hpp"
 #include "laws/linear_dashpot.hpp"
+#include "solvers/md/md_model.hpp"
 #include "solvers/registry.hpp"
 
 #include <algorithm>
@@ -94,7 +97,7 @@ int report(const Scene<D>& scene, std::ostream& out) {
         row(out, "box", box);
     }
     row(out, "gravity", vec<D>(scene.gravity));
-    const double frames = std::floor(scene.duration / scene.output_interval * (1 + 1e-12)) + 1;
+    const double frames = output_instant_count(scene.duration, scene.output_interval);
     row(out, "duration",
         g(scene.duration) + ", output every " + g(scene.output_interval) + " (" + g(frames) +
             " frames)");
@@ -164,6 +167,35 @@ int report(const Scene<D>& scene, std::ostream& out) {
     out << "time steps\n";
     for (const std::string& name : method_names()) {
         row(out, name, describe_timestep<D>(name, scene));
+    }
+    // A run of 10⁸ steps or more is hours to years: a tiny density or a huge stiffness gives
+    // such a step with every key in range, and the run would look like a hang.
+    std::vector<std::pair<std::string, double>> steps;
+    try {
+        steps.emplace_back("md", scene.duration / make_md_model<D>(scene).timestep);
+    } catch (const SceneError&) {
+        // md cannot run the scene: the time-step line says why
+    }
+    if (scene.cd.timestep > 0.0) {
+        steps.emplace_back("cd", scene.duration / scene.cd.timestep);
+    }
+    for (const auto& [name, count] : steps) {
+        if (count > steps_warning) {
+            warnings.push_back(name + " would take " + g(count) +
+                               " steps (duration / timestep): above " + g(steps_warning) +
+                               ", the run may not finish");
+        }
+    }
+
+    out << "ignored inputs\n";
+    for (const std::string& name : method_names()) {
+        try {
+            for (const std::string& ignored : make_method<D>(name, scene)->ignored_inputs()) {
+                row(out, name, ignored);
+            }
+        } catch (const SceneError&) {
+            // the method cannot run the scene: the time-step line says why
+        }
     }
 
     if (n > 0) {

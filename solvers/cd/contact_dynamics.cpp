@@ -15,8 +15,6 @@ namespace grains {
 
 namespace {
 
-constexpr std::uint64_t progress_interval = 256;
-
 // Predicted gaps below this fraction of a diameter close within the step (round-off guard).
 constexpr double activation_tolerance = 1e-10;
 
@@ -25,14 +23,8 @@ constexpr double activation_tolerance = 1e-10;
 template <int D>
 ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
     : scene_(scene), dt_(scene.cd.timestep), theta_(scene.cd.theta),
-      list_(
-          scene, scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : 0.1 * [&scene] {
-              double sum = 0.0;
-              for (double d : scene.grains.diameter) {
-                  sum += d;
-              }
-              return scene.grain_count() ? sum / scene.grain_count() : 1.0;
-          }()) {
+      list_(scene,
+            scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : default_skin(scene)) {
     if (!(dt_ > 0.0)) {
         throw SceneError("cd: [cd] timestep is required (a fixed step > 0)");
     }
@@ -108,9 +100,7 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
     interval_unconverged_ = 0;
     while (static_cast<double>(step_ + 1) * dt_ <= until + 1e-9 * dt_) {
         step(state);
-        if (step_ % progress_interval == 0) {
-            this->report_progress(state.time);
-        }
+        this->tick_progress(state.time);
     }
 }
 

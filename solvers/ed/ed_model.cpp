@@ -22,8 +22,14 @@ std::vector<std::string> ignored_inputs(const Scene<D>& scene) {
     } else if (law.has_kn()) {
         ignored.push_back("[law] kn, kt" + rigid);
     }
+    // ed's collisions are instantaneous binary impacts: no force acts between grains apart,
+    // so neither cohesion model has a place in it.
     if (law.cohesion > 0.0) {
         ignored.push_back("[law] cohesion: ed's collisions are between cohesionless grains");
+    }
+    if (law.cohesion_force > 0.0 || law.cohesion_range > 0.0) {
+        ignored.push_back("[law] cohesion_force, cohesion_range: ed's collisions are between "
+                          "cohesionless grains");
     }
     for (const Wall<D>& w : scene.walls) {
         if (w.youngs_modulus != 0.0 || w.poisson_ratio >= 0.0) {

@@ -84,8 +84,14 @@ MdModel<D> make_md_model(const Scene<D>& scene) {
         model.ignored.push_back("[law] tangential_restitution: md's tangential law is the spring "
                                 "and Coulomb slider");
     }
+    // md's cohesion is the soft-contact model F = −γ √(d h) of `cohesion` (disks only, the
+    // reader refuses it in 3D); F_0 and D_0 are cd's attraction of rigid grains.
+    if (law.cohesion_force > 0.0 || law.cohesion_range > 0.0) {
+        model.ignored.push_back("[law] cohesion_force, cohesion_range: cd's attraction of rigid "
+                                "grains; md's cohesion is [law] cohesion (γ, 2D)");
+    }
     const FreeGrains free = free_grains(scene);
-    model.skin = scene.md.skin >= 0.0 ? scene.md.skin : 0.1 * free.d_mean;
+    model.skin = scene.md.skin >= 0.0 ? scene.md.skin : default_skin(scene);
 
     // Pair kinds: two lightest free grains (m* = m/2, R* = r/2), or the lightest on a boundary
     // (wall or fixed grain: m* = m, R* = r for a wall, r/2 for an equal fixed grain).

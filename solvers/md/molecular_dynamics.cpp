@@ -18,9 +18,6 @@ namespace {
 // Below this many grains, one thread: the loops are too short to pay for a parallel region.
 constexpr std::size_t parallel_threshold = 2048;
 
-// How often (in steps) the method reports its progress.
-constexpr std::uint64_t progress_interval = 512;
-
 template <int D>
 bool finite(const Vec<D>& v) {
     return v.allFinite();
@@ -123,9 +120,7 @@ void MolecularDynamics<D>::finish_step(State<D>& state) {
     if (list_.stale(max_displacement2_, state)) {
         rebuild(state);
     }
-    if (step_ % progress_interval == 0) {
-        this->report_progress(state.time);
-    }
+    this->tick_progress(state.time);
 }
 
 template <int D>

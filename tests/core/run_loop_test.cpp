@@ -128,3 +128,57 @@ TEST_CASE("a failing run keeps its frames, adds the restored state and says why"
         CHECK(last.position[0].allFinite());
     }
 }
+
+namespace {
+
+// A method that advances like free flight but leaves a NaN in its state at a chosen time,
+// without reporting it: what cd, ed or free would do on a scene whose numbers overflow.
+class SilentNaNAt final : public Method<2> {
+  public:
+    SilentNaNAt(const Scene<2>& scene, double when) : free_(scene), when_(when) {}
+    std::string name() const override { return "silent"; }
+    void advance(State<2>& state, double until) override {
+        free_.advance(state, until);
+        if (until > when_) {
+            state.velocity[1].y() = std::numeric_limits<double>::infinity();
+        }
+    }
+
+  private:
+    FreeFlight<2> free_;
+    double when_;
+};
+
+} // namespace
+
+TEST_CASE("a non-finite state at an output instant is a run failure, not a completed run",
+          "[core][run_loop]") {
+    const Scene<2> scene = two_grains();
+    SilentNaNAt method(scene, 0.45);
+    RunOptions options;
+    options.output = scratch("silent.h5");
+    const RunResult<2> result = run<2>(scene, method, options);
+    CHECK(result.summary.failed);
+    CHECK(result.summary.failure ==
+          "silent diverged: grain 1 has a non-finite position, velocity or spin at t = 0.5 (the "
+          "last good frame is t = 0.4)");
+    RunReader reader(options.output);
+    CHECK(reader.status().rfind("failed: silent diverged", 0) == 0);
+    REQUIRE(reader.frame_count() == 5u); // 0 … 0.4: the non-finite state is not written
+    CHECK(reader.read_state<2>(4).velocity[1].allFinite());
+}
+
+TEST_CASE("the output instants are computed one by one, as output_times lists them",
+          "[core][run_loop]") {
+    for (const auto& [duration, interval] :
+         std::vector<std::pair<double, double>>{{1.0, 0.3}, {1.0, 0.1}, {2.0, 2.0}, {0.05, 1e-3}}) {
+        const std::vector<double> times = output_times(duration, interval);
+        REQUIRE(output_instant_count(duration, interval) == static_cast<double>(times.size()));
+        for (std::size_t k = 0; k < times.size(); ++k) {
+            CHECK(output_instant(k, duration, interval) == times[k]);
+        }
+    }
+    // An interval far below the duration counts its instants without listing them.
+    CHECK(output_instant_count(0.05, 5e-324) == std::numeric_limits<double>::infinity());
+    CHECK(output_instant_count(1.0, 1e-12) == Approx(1e12 + 1));
+}

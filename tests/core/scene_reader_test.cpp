@@ -292,7 +292,7 @@ TEST_CASE("values out of range are errors giving the allowed range", "[core][sce
         {"diameter = 1.0", "diameter = 0", "[[grain]] 0 diameter = 0: must be > 0"},
         {"density = 1.0", "density = -2", "[[grain]] 0 density = -2: must be > 0"},
         {"timestep = 0.0", "timestep = -1e-3", "[md] timestep = -1e-3: must be >= 0"},
-        {"timestep = 1e-4", "timestep = -1e-4", "[cd] timestep = -1e-4: must be >= 0"},
+        {"timestep = 1e-4", "timestep = -1e-4", "[cd] timestep = -1e-4: must be > 0"},
         {"tolerance = 1e-10", "tolerance = 0", "[cd] tolerance = 0: must be > 0"},
         {"max_iterations = 10000", "max_iterations = 0", "must be an integer in [1,"},
         {"normal = [0.0, 1.0]", "normal = [0.0, 0.0]",
@@ -482,7 +482,8 @@ TEST_CASE("overrides given with --set go through the same checks", "[core][scene
         CHECK(error_of(design_example, {"law..kn=1"}) ==
               "--set law..kn=1: empty component in key 'law..kn'");
         CHECK(error_of(design_example, {"grain.7.diameter=1"}) ==
-              "--set grain.7.diameter=1: there are 2 [[grain]] entries, index 7 is out of range");
+              "--set grain.7.diameter=1: index 7 of [[grain]] is out of range: there are 2 "
+              "entries (indices 0 … 1)");
         CHECK(error_of(design_example, {"law.3.kn=1"}) ==
               "--set law.3.kn=1: 'law' is not an array of tables ([[law]])");
         CHECK(error_of(design_example, {"duration.x=1"}) ==

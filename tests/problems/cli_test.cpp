@@ -171,3 +171,88 @@ TEST_CASE("grains demo runs every method on the built-in scene", "[problems][cli
     CHECK(std::filesystem::exists(dir / "demo-free.h5"));
     CHECK(o.out.find("final velocities") != std::string::npos);
 }
+
+TEST_CASE("input that crashed or hung grains exits 1 with one line naming the key",
+          "[problems][cli]") {
+    SECTION("a table header nested 10⁵ deep (a stack overflow in toml++, exit 139)") {
+        std::string header = "a";
+        for (int k = 1; k < 30000; ++k) {
+            header += ".a";
+        }
+        const std::filesystem::path scene =
+            write_scene("deep.toml", "dimension = 2\nduration = 1\n[" + header + "]\n");
+        const Outcome o = run_cli("check " + scene.string());
+        CHECK(o.code == 1);
+        CHECK(lines(o.err) == 1);
+        CHECK(o.err.rfind(scene.string() + ":3:129: nesting deeper than 64 levels", 0) == 0);
+    }
+    struct Case {
+        std::string set, expected;
+    };
+    const std::vector<Case> cases = {
+        {"output_interval=5e-324", "output_interval = 5e-324: gives inf output frames"},
+        {"grain.99999999999999999999.diameter=1",
+         "index 99999999999999999999 of [[grain]] is out of range: there are 2 entries (indices "
+         "0 … 1)"},
+        {"grain.0.diameter=1e-308", "[[grain]] 0 diameter = 1e-308: with density 1 gives a mass "
+                                    "of 0"},
+        {"cd.timestep=0", "[cd] timestep = 0: must be > 0"},
+        {"md.skin=1e5", "[md] skin = 1e5: must be below L/2 − d_max = 9"},
+    };
+    for (const Case& c : cases) {
+        for (const char* command : {"check ", "run --quiet --method ed ",
+                                    "run --quiet --method cd ", "run --quiet --method md "}) {
+            const bool run = std::string(command) != "check ";
+            const Outcome o =
+                run_cli(std::string(command) + design_example.string() + " --set " + c.set +
+                        (run ? " --out " + scratch("refused.h5").string() : ""));
+            INFO(command << c.set << ": " << o.err);
+            CHECK(o.code == 1);
+            CHECK(lines(o.err) == 1);
+            CHECK(o.err.rfind("--set " + c.set + ": " + c.expected, 0) == 0);
+        }
+    }
+}
+
+TEST_CASE("a velocity that leaves the periodic box in one step is a run failure, exit 2",
+          "[problems][cli]") {
+    for (const char* method : {"cd", "free"}) {
+        const Outcome o =
+            run_cli("run --quiet --method " + std::string(method) + " " + design_example.string() +
+                    " --set grain.0.velocity=[-1e308,0]" + " --out " + scratch("fast.h5").string());
+        INFO(method << ": " << o.out << o.err);
+        CHECK(o.code == 2);
+        CHECK(o.err.find("grains: run failed: a grain reached") != std::string::npos);
+        CHECK(o.err.find("the run diverged") != std::string::npos);
+        CHECK(o.out.find("FAILED") != std::string::npos);
+    }
+}
+
+TEST_CASE("grains check warns of a run of more than 10⁸ steps", "[problems][cli]") {
+    const Outcome light = run_cli("check " + design_example.string() +
+                                  " --set grain.0.density=1e-300 --set grain.1.density=1e-300");
+    INFO(light.out << light.err);
+    CHECK(light.code == 0);
+    CHECK(light.out.find("md would take 3.92") != std::string::npos);
+    CHECK(light.out.find("steps (duration / timestep): above 1e+08") != std::string::npos);
+    const Outcome stiff = run_cli("check " + design_example.string() + " --set law.kn=1e30");
+    CHECK(stiff.out.find("md would take 1.24") != std::string::npos);
+    const Outcome fine = run_cli("check " + design_example.string());
+    CHECK(fine.out.find("would take") == std::string::npos);
+}
+
+TEST_CASE("grains check lists what each method ignores", "[problems][cli]") {
+    const Outcome o = run_cli("check " + design_example.string() +
+                              " --set law.cohesion_force=1 --set law.cohesion_range=0.01");
+    INFO(o.out << o.err);
+    CHECK(o.code == 0);
+    const std::size_t section = o.out.find("ignored inputs\n");
+    REQUIRE(section != std::string::npos);
+    const std::string ignored = o.out.substr(section);
+    CHECK(ignored.find("  md                      [law] cohesion_force, cohesion_range") !=
+          std::string::npos);
+    CHECK(ignored.find("  ed                      [law] cohesion_force, cohesion_range") !=
+          std::string::npos);
+    CHECK(ignored.find("  cd                      [law] stiffness") != std::string::npos);
+    CHECK(ignored.find("cd                      [law] cohesion_force") == std::string::npos);
+}

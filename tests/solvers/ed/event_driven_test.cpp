@@ -314,7 +314,13 @@ TEST_CASE("ed reports what it ignores and its series", "[solvers][ed]") {
     const std::vector<std::string> ignored = method->ignored_inputs();
     REQUIRE(ignored.size() == 2);
     CHECK(ignored[0].find("[law] kn, kt") == 0);
-    CHECK(ignored[1].find("[law] cohesion") == 0);
+    CHECK(ignored[1].find("[law] cohesion:") == 0);
+    // cd's attraction of rigid grains has no place in ed's instantaneous collisions either.
+    s.law.cohesion_force = 1.0;
+    s.law.cohesion_range = 0.01;
+    const std::vector<std::string> with_rigid = make_method<2>("ed", s)->ignored_inputs();
+    REQUIRE(with_rigid.size() == 3);
+    CHECK(with_rigid[2].find("[law] cohesion_force, cohesion_range") == 0);
     CHECK(describe_timestep<2>("ed", s).find("none: event-driven") == 0);
     s.ed.tc = 1e-4;
     CHECK(describe_timestep<2>("ed", s).find("TC model t_c = 0.0001") != std::string::npos);

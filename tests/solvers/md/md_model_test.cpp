@@ -140,3 +140,14 @@ TEST_CASE("md reports what it ignores", "[solvers][md][model]") {
     REQUIRE(m.ignored.size() == 1);
     CHECK(m.ignored[0].find("tangential_restitution") != std::string::npos);
 }
+
+TEST_CASE("md lists cd's cohesion keys as ignored, its own cohesion as used",
+          "[solvers][md][model]") {
+    const MdModel<2> rigid_cohesion =
+        model_of<2>(two_disks, {"law.cohesion_force=1", "law.cohesion_range=0.01"});
+    REQUIRE(rigid_cohesion.ignored.size() == 1);
+    CHECK(rigid_cohesion.ignored[0].find("[law] cohesion_force, cohesion_range") == 0);
+    const MdModel<2> soft_cohesion = model_of<2>(two_disks, {"law.cohesion=2"});
+    CHECK(soft_cohesion.ignored.empty());
+    CHECK(soft_cohesion.cohesion == 2.0);
+}
