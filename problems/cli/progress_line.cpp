@@ -25,7 +25,9 @@ void ProgressLine::update(double time) {
     last_ = now;
     const double fraction = duration_ > 0 ? time / duration_ : 0.0;
     const double remaining = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-    std::fprintf(stderr, "\r[%s] t = %.6g / %.6g (%.1f %%)  elapsed %.1f s  remaining %.1f s\033[K",
+    // %.3g: a run that cannot finish (a step of 1e-150) has a remaining time of 10¹⁴⁰ s,
+    // which %.1f would print with 140 digits.
+    std::fprintf(stderr, "\r[%s] t = %.6g / %.6g (%.3g %%)  elapsed %.1f s  remaining %.3g s\033[K",
                  method_.c_str(), time, duration_, 100.0 * fraction, elapsed, remaining);
     std::fflush(stderr);
     shown_ = true;

@@ -11,8 +11,10 @@ namespace grains::ed {
 
 namespace {
 
-// How often (in events) the engine reports its progress.
-constexpr std::uint64_t progress_interval = std::uint64_t{1} << 20;
+// How often (in events) the engine reports its progress: 2¹⁴ events are a few to a few tens of
+// milliseconds, so the progress line appears after its first second (2²⁰ events took seconds
+// on large packings); a report costs a clock read.
+constexpr std::uint64_t progress_interval = std::uint64_t{1} << 14;
 
 } // namespace
 
