@@ -181,6 +181,12 @@ MdModel<D> make_md_model(const Scene<D>& scene) {
         model.shortest_pair = "no free grains";
     }
     model.collision_time = tau;
+    // Masses and stiffnesses each in range can still give τ_c = 0 (m*/k_n underflows, e.g. a
+    // density of 1e-307 with kn = 1e300) or ∞: no step can be taken from it.
+    if (!(tau > 0.0) || !std::isfinite(tau)) {
+        refuse("τ_c = " + six_digits(tau) + " (" + model.shortest_pair +
+               "): the masses and the stiffness give no finite collision time");
+    }
     if (scene.md.timestep > 0.0) {
         model.timestep = scene.md.timestep;
         if (model.timestep > tau / 10 && !scene.md.allow_large_timestep) {

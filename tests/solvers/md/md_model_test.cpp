@@ -164,3 +164,15 @@ TEST_CASE("md lists cd's cohesion keys as ignored, its own cohesion as used",
     CHECK(soft_cohesion.ignored.empty());
     CHECK(soft_cohesion.cohesion == 2.0);
 }
+
+TEST_CASE("md refuses a collision time that underflows to 0", "[solvers][md][model]") {
+    try {
+        model_of<2>(two_disks,
+                    {"grain.0.density=1e-307", "grain.1.density=1e-307", "law.kn=1e300"});
+        FAIL("no error");
+    } catch (const SceneError& e) {
+        CHECK(std::string(e.what()).find("τ_c = 0 (two lightest grains): the masses and the "
+                                         "stiffness give no finite collision time") !=
+              std::string::npos);
+    }
+}
