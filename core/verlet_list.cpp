@@ -1,5 +1,8 @@
 #include "core/verlet_list.hpp"
 
+#include "core/errors.hpp"
+#include "core/number_text.hpp"
+
 namespace grains {
 
 template <int D>
@@ -18,6 +21,12 @@ template <int D>
 void VerletList<D>::rebuild(std::vector<Vec<D>>& position, State<D>& state) {
     const std::size_t n = position.size();
     for (std::size_t i = 0; i < n; ++i) {
+        // The scene's positions are finite (the reader checks them): a non-finite one here is
+        // a diverged run (a wall at 1e308 on a rigid grain), not bad input to the search.
+        if (!position[i].allFinite()) {
+            throw RunFailure("grain " + std::to_string(i) + " has a non-finite position at t = " +
+                             six_digits(state.time) + ": the run diverged");
+        }
         scene_.box.wrap(position[i], state.image[i]);
     }
     search_.rebuild(scene_.box, position, scene_.grains.diameter, skin_);

@@ -256,3 +256,16 @@ TEST_CASE("grains check lists what each method ignores", "[problems][cli]") {
     CHECK(ignored.find("  cd                      [law] stiffness") != std::string::npos);
     CHECK(ignored.find("cd                      [law] cohesion_force") == std::string::npos);
 }
+
+TEST_CASE("a state that turns non-finite within a cd step is a run failure, exit 2",
+          "[problems][cli]") {
+    // A wall at 1e308 meets a rigid grain: the percussion overflows within the step, before
+    // the driver's check at the output instant; the neighbour search must not see it as input.
+    const Outcome o =
+        run_cli("run --quiet --method cd " + design_example.string() +
+                " --set wall.0.velocity=[0,1e308] --out " + scratch("wall.h5").string());
+    INFO(o.out << o.err);
+    CHECK(o.code == 2);
+    CHECK(o.err.find("grains: run failed: grain 0 has a non-finite position") != std::string::npos);
+    CHECK(o.err.find("the run diverged") != std::string::npos);
+}
