@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -60,10 +61,15 @@ Orientation<D> read_orientation(TomlFields& f, std::string_view key) {
         return f.number(key, Range::any(), 0.0);
     } else {
         const std::vector<double> q = f.numbers(key, 4, std::vector<double>{1.0, 0.0, 0.0, 0.0});
-        const Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]); // w, x, y, z
-        if (!(quaternion.norm() > 0.0)) {
+        // Scaled by its largest component before normalising: the squares of [1e308, 1e308, 0, 0]
+        // overflow and those of [1e-320, 0, 0, 0] underflow, though both are rotations.
+        const double largest =
+            std::max({std::abs(q[0]), std::abs(q[1]), std::abs(q[2]), std::abs(q[3])});
+        if (!(largest > 0.0)) {
             f.fail(key, "a quaternion [w, x, y, z] must be nonzero");
         }
+        const Eigen::Quaterniond quaternion(q[0] / largest, q[1] / largest, q[2] / largest,
+                                            q[3] / largest); // w, x, y, z
         return quaternion.normalized();
     }
 }

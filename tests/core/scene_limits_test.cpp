@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -164,4 +165,26 @@ TEST_CASE("an override index beyond any array names the allowed range", "[core][
           "is out of range: there are 2 entries (indices 0 … 1)");
     CHECK(limits_error(limits_scene, {"grain[99999999999999999999].diameter=1"})
               .find("is out of range: there are 2 entries (indices 0 … 1)") != std::string::npos);
+}
+
+TEST_CASE("a quaternion whose squares overflow or underflow is still a rotation",
+          "[core][scene_limits]") {
+    const std::string sphere = R"(dimension = 3
+duration = 1
+[[grain]]
+position = [0, 0, 0]
+diameter = 1
+density = 1
+)";
+    for (const char* q : {"[1e308, 1e308, 0, 0]", "[1e-320, 1e-320, 0, 0]"}) {
+        const AnyScene any = read_scene_text(
+            sphere, "s.toml", std::vector<std::string>{"grain.0.orientation=" + std::string(q)});
+        const Eigen::Quaterniond o = std::get<Scene<3>>(any).initial.orientation[0];
+        INFO(q);
+        CHECK(o.w() == Approx(std::sqrt(0.5)));
+        CHECK(o.x() == Approx(std::sqrt(0.5)));
+        CHECK(o.norm() == Approx(1.0));
+    }
+    CHECK(limits_error(sphere, {"grain.0.orientation=[0, 0, 0, 0]"})
+              .find("a quaternion [w, x, y, z] must be nonzero") != std::string::npos);
 }
