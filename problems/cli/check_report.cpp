@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -184,6 +185,31 @@ int report(const Scene<D>& scene, std::ostream& out) {
             warnings.push_back(name + " would take " + g(count) +
                                " steps (duration / timestep): above " + g(steps_warning) +
                                ", the run may not finish");
+        }
+    }
+    // ed has no step, but its events follow the grains' own time scale: the time a grain takes
+    // to cross its diameter at the largest speed, or to fall by it under gravity. A duration of
+    // 10⁸ such times is at least as many events (gravity = 1e308: the clock stays at 0).
+    if (n > 0) {
+        const auto& d = scene.grains.diameter;
+        const double d_min = *std::min_element(d.begin(), d.end());
+        double v_max = 0.0;
+        for (const auto& v : scene.initial.velocity) {
+            v_max = std::max(v_max, v.stableNorm());
+        }
+        for (const auto& w : scene.walls) {
+            v_max = std::max(v_max, w.velocity.stableNorm());
+        }
+        double scale = v_max > 0.0 ? d_min / v_max : std::numeric_limits<double>::infinity();
+        // stableNorm: the squares of a gravity of 1e308 overflow.
+        const double g_norm = scene.gravity.stableNorm();
+        if (g_norm > 0.0) {
+            scale = std::min(scale, std::sqrt(d_min / g_norm));
+        }
+        if (scene.duration / scale > steps_warning) {
+            warnings.push_back("ed: the duration is " + g(scene.duration / scale) +
+                               " times the time a grain takes to cross its diameter (" + g(scale) +
+                               "): above " + g(steps_warning) + ", the run may not finish");
         }
     }
 

@@ -237,6 +237,9 @@ TEST_CASE("grains check warns of a run of more than 10⁸ steps", "[problems][cl
     CHECK(light.out.find("steps (duration / timestep): above 1e+08") != std::string::npos);
     const Outcome stiff = run_cli("check " + design_example.string() + " --set law.kn=1e30");
     CHECK(stiff.out.find("md would take 1.24") != std::string::npos);
+    const Outcome heavy = run_cli("check " + design_example.string() + " --set gravity=[0,-1e308]");
+    CHECK(heavy.out.find("ed: the duration is 5e+152 times the time a grain takes to cross its "
+                         "diameter (1e-154)") != std::string::npos);
     const Outcome fine = run_cli("check " + design_example.string());
     CHECK(fine.out.find("would take") == std::string::npos);
 }
