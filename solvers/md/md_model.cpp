@@ -184,8 +184,13 @@ MdModel<D> make_md_model(const Scene<D>& scene) {
     // Masses and stiffnesses each in range can still give τ_c = 0 (m*/k_n underflows, e.g. a
     // density of 1e-307 with kn = 1e300) or ∞: no step can be taken from it.
     if (!(tau > 0.0) || !std::isfinite(tau)) {
+        const std::string stiffness =
+            law.normal == NormalLaw::linear
+                ? "[law] kn = " + six_digits(law.kn)
+                : "[law] youngs_modulus = " + six_digits(law.youngs_modulus);
         refuse("τ_c = " + six_digits(tau) + " (" + model.shortest_pair +
-               "): the masses and the stiffness give no finite collision time");
+               "): the grains' masses (lightest " + six_digits(free.m_min) + ") and " + stiffness +
+               " give no finite collision time");
     }
     if (scene.md.timestep > 0.0) {
         model.timestep = scene.md.timestep;

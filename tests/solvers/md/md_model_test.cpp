@@ -171,8 +171,8 @@ TEST_CASE("md refuses a collision time that underflows to 0", "[solvers][md][mod
                     {"grain.0.density=1e-307", "grain.1.density=1e-307", "law.kn=1e300"});
         FAIL("no error");
     } catch (const SceneError& e) {
-        CHECK(std::string(e.what()).find("τ_c = 0 (two lightest grains): the masses and the "
-                                         "stiffness give no finite collision time") !=
-              std::string::npos);
+        CHECK(std::string(e.what()).find("τ_c = 0 (two lightest grains): the grains' masses "
+                                         "(lightest 7.85398e-308) and [law] kn = 1e+300 give no "
+                                         "finite collision time") != std::string::npos);
     }
 }
