@@ -2,14 +2,18 @@
 
 #include "problems/cli/report_text.hpp"
 
+#include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
+#include "core/scene_limits.hpp"
 #include "laws/hertz_impact.hpp"
 #include "laws/linear_dashpot.hpp"
+#include "solvers/md/md_model.hpp"
 #include "solvers/registry.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -94,7 +98,7 @@ int report(const Scene<D>& scene, std::ostream& out) {
         row(out, "box", box);
     }
     row(out, "gravity", vec<D>(scene.gravity));
-    const double frames = std::floor(scene.duration / scene.output_interval * (1 + 1e-12)) + 1;
+    const double frames = output_instant_count(scene.duration, scene.output_interval);
     row(out, "duration",
         g(scene.duration) + ", output every " + g(scene.output_interval) + " (" + g(frames) +
             " frames)");
@@ -164,6 +168,60 @@ int report(const Scene<D>& scene, std::ostream& out) {
     out << "time steps\n";
     for (const std::string& name : method_names()) {
         row(out, name, describe_timestep<D>(name, scene));
+    }
+    // A run of 10⁸ steps or more is hours to years: a tiny density or a huge stiffness gives
+    // such a step with every key in range, and the run would look like a hang.
+    std::vector<std::pair<std::string, double>> steps;
+    try {
+        steps.emplace_back("md", scene.duration / make_md_model<D>(scene).timestep);
+    } catch (const SceneError&) {
+        // md cannot run the scene: the time-step line says why
+    }
+    if (scene.cd.timestep > 0.0) {
+        steps.emplace_back("cd", scene.duration / scene.cd.timestep);
+    }
+    for (const auto& [name, count] : steps) {
+        if (count > steps_warning) {
+            warnings.push_back(name + " would take " + g(count) +
+                               " steps (duration / timestep): above " + g(steps_warning) +
+                               ", the run may not finish");
+        }
+    }
+    // ed has no step, but its events follow the grains' own time scale: the time a grain takes
+    // to cross its diameter at the largest speed, or to fall by it under gravity. A duration of
+    // 10⁸ such times is at least as many events (gravity = 1e308: the clock stays at 0).
+    if (n > 0) {
+        const auto& d = scene.grains.diameter;
+        const double d_min = *std::min_element(d.begin(), d.end());
+        double v_max = 0.0;
+        for (const auto& v : scene.initial.velocity) {
+            v_max = std::max(v_max, v.stableNorm());
+        }
+        for (const auto& w : scene.walls) {
+            v_max = std::max(v_max, w.velocity.stableNorm());
+        }
+        double scale = v_max > 0.0 ? d_min / v_max : std::numeric_limits<double>::infinity();
+        // stableNorm: the squares of a gravity of 1e308 overflow.
+        const double g_norm = scene.gravity.stableNorm();
+        if (g_norm > 0.0) {
+            scale = std::min(scale, std::sqrt(d_min / g_norm));
+        }
+        if (scene.duration / scale > steps_warning) {
+            warnings.push_back("ed: the duration is " + g(scene.duration / scale) +
+                               " times the time a grain takes to cross its diameter (" + g(scale) +
+                               "): above " + g(steps_warning) + ", the run may not finish");
+        }
+    }
+
+    out << "ignored inputs\n";
+    for (const std::string& name : method_names()) {
+        try {
+            for (const std::string& ignored : make_method<D>(name, scene)->ignored_inputs()) {
+                row(out, name, ignored);
+            }
+        } catch (const SceneError&) {
+            // the method cannot run the scene: the time-step line says why
+        }
     }
 
     if (n > 0) {

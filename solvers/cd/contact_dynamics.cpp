@@ -16,8 +16,6 @@ namespace grains {
 
 namespace {
 
-constexpr std::uint64_t progress_interval = 256;
-
 // Predicted gaps below this fraction of a diameter close within the step (round-off guard).
 constexpr double activation_tolerance = 1e-10;
 
@@ -26,14 +24,8 @@ constexpr double activation_tolerance = 1e-10;
 template <int D>
 ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
     : scene_(scene), nominal_dt_(scene.cd.timestep), dt_(scene.cd.timestep), theta_(scene.cd.theta),
-      list_(
-          scene, scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : 0.1 * [&scene] {
-              double sum = 0.0;
-              for (double d : scene.grains.diameter) {
-                  sum += d;
-              }
-              return scene.grain_count() ? sum / scene.grain_count() : 1.0;
-          }()) {
+      list_(scene,
+            scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : default_skin(scene)) {
     if (!(dt_ > 0.0)) {
         throw SceneError("cd: [cd] timestep is required (a fixed step > 0)");
     }
@@ -125,9 +117,7 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
     const double start = state.time;
     for (std::uint64_t k = 1; k <= steps.count; ++k) {
         step(state, k == steps.count ? until : start + static_cast<double>(k) * dt_);
-        if (step_ % progress_interval == 0) {
-            this->report_progress(state.time);
-        }
+        this->tick_progress(state.time);
     }
 }
 

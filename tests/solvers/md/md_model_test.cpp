@@ -153,3 +153,26 @@ TEST_CASE("md reports what it ignores", "[solvers][md][model]") {
     REQUIRE(m.ignored.size() == 1);
     CHECK(m.ignored[0].find("tangential_restitution") != std::string::npos);
 }
+
+TEST_CASE("md lists cd's cohesion keys as ignored, its own cohesion as used",
+          "[solvers][md][model]") {
+    const MdModel<2> rigid_cohesion =
+        model_of<2>(two_disks, {"law.cohesion_force=1", "law.cohesion_range=0.01"});
+    REQUIRE(rigid_cohesion.ignored.size() == 1);
+    CHECK(rigid_cohesion.ignored[0].find("[law] cohesion_force, cohesion_range") == 0);
+    const MdModel<2> soft_cohesion = model_of<2>(two_disks, {"law.cohesion=2"});
+    CHECK(soft_cohesion.ignored.empty());
+    CHECK(soft_cohesion.cohesion == 2.0);
+}
+
+TEST_CASE("md refuses a collision time that underflows to 0", "[solvers][md][model]") {
+    try {
+        model_of<2>(two_disks,
+                    {"grain.0.density=1e-307", "grain.1.density=1e-307", "law.kn=1e300"});
+        FAIL("no error");
+    } catch (const SceneError& e) {
+        CHECK(std::string(e.what()).find("τ_c = 0 (two lightest grains): the grains' masses "
+                                         "(lightest 7.85398e-308) and [law] kn = 1e+300 give no "
+                                         "finite collision time") != std::string::npos);
+    }
+}
