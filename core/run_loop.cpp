@@ -97,8 +97,18 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     std::vector<double> row(names.size());
     FrameContacts<D> contacts;
     FrameGrainCounts counts;
-    auto record = [&] {
+    // check: the common series must be finite too (a velocity of 1e154 is finite, its kinetic
+    // energy is not); not checked when the last good state of a failed run is recorded.
+    auto record = [&](bool check) {
         common_series_values<D>(scene, state, std::span<double>(row.data(), common.size()));
+        for (std::size_t k = 0; check && k < common.size(); ++k) {
+            if (!std::isfinite(row[k])) {
+                throw RunFailure(
+                    method.name() + " diverged: " + common[k] + " = " + six_digits(row[k]) +
+                    " at t = " + six_digits(state.time) +
+                    " (the last good frame is t = " + six_digits(summary.simulated_time) + ")");
+            }
+        }
         method.series_values(std::span<double>(row.data() + common.size(), own.size()));
         method.contacts(state, contacts);
         method.grain_counts(counts);
@@ -118,11 +128,11 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
         static_cast<std::size_t>(output_instant_count(scene.duration, scene.output_interval));
     try {
         method.start(state);
-        record();
+        record(true);
         for (std::size_t k = 1; k < instants; ++k) {
             method.advance(state, output_instant(k, scene.duration, scene.output_interval));
             check_finite<D>(state, method.name(), summary.simulated_time);
-            record();
+            record(true);
             if (options.progress) {
                 options.progress(state.time);
             }
@@ -134,7 +144,7 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
         summary.failed = true;
         summary.failure = failure.what();
         if (failure.state_valid()) {
-            record();
+            record(false);
         }
         if (writer) {
             writer->finish(std::string("failed: ") + failure.what());

@@ -168,6 +168,28 @@ TEST_CASE("a non-finite state at an output instant is a run failure, not a compl
     CHECK(reader.read_state<2>(4).velocity[1].allFinite());
 }
 
+TEST_CASE("a finite state whose energy overflows is a run failure, not a completed run",
+          "[core][run_loop]") {
+    // Free fall under g = 1e308 from t = 0: positions and velocities stay finite to t = 1 (|v| ≤
+    // 1e308), the kinetic energy ½ m v² overflows as soon as |v| passes about 1.6e154. Before the
+    // series were checked, ed ran this to "completed" with an infinite kinetic energy.
+    const Scene<2> scene =
+        std::get<Scene<2>>(read_scene_text("dimension = 2\nduration = 1.0\noutput_interval = 0.1\n"
+                                           "gravity = [0, -1e308]\n[[grain]]\nposition = [0, 0]\n"
+                                           "diameter = 1\ndensity = 1\n",
+                                           "overflow.toml"));
+    FreeFlight<2> method(scene);
+    RunOptions options;
+    options.output = scratch("overflow.h5");
+    const RunResult<2> result = run<2>(scene, method, options);
+    CHECK(result.summary.failed);
+    CHECK(result.summary.failure ==
+          "free diverged: kinetic_energy = inf at t = 0.1 (the last good frame is t = 0)");
+    RunReader reader(options.output);
+    CHECK(reader.status().rfind("failed: free diverged: kinetic_energy", 0) == 0);
+    CHECK(reader.frame_count() == 1u);
+}
+
 TEST_CASE("the output instants are computed one by one, as output_times lists them",
           "[core][run_loop]") {
     for (const auto& [duration, interval] :
