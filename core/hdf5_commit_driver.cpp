@@ -45,6 +45,12 @@ struct FileState {
     std::vector<HeldWrite> held;   // in issue order
     DiskEventObserver observer;
     CommitStatistics statistics;
+    // A write or resize of the file failed (disk full, I/O error): from then on nothing reaches
+    // the disk, as if the process had died at that instant, so the file keeps what a kill there
+    // would leave (its last commit). Later writes are held in memory for the library's reads,
+    // commits fail, and closing succeeds: a close that fails leaves HDF5 1.10 with a
+    // half-closed file that crashes it at exit (SIGSEGV in H5F__close_cb).
+    bool failed = false;
 };
 
 // HDF5 sees the first member only; the C++ state lives beside it.
@@ -84,6 +90,7 @@ bool notify(FileState& s, DiskEvent::Kind kind, haddr_t offset, const std::byte*
 
 bool write_all(FileState& s, haddr_t address, const std::byte* data, std::size_t size) {
     if (!notify(s, DiskEvent::Kind::write, address, data, size)) {
+        s.failed = true;
         return false;
     }
     std::size_t done = 0;
@@ -94,6 +101,7 @@ bool write_all(FileState& s, haddr_t address, const std::byte* data, std::size_t
             if (errno == EINTR) {
                 continue;
             }
+            s.failed = true;
             return false;
         }
         done += static_cast<std::size_t>(n);
@@ -104,9 +112,11 @@ bool write_all(FileState& s, haddr_t address, const std::byte* data, std::size_t
 
 bool resize(FileState& s, haddr_t size) {
     if (!notify(s, DiskEvent::Kind::resize, size, nullptr, 0)) {
+        s.failed = true;
         return false;
     }
     if (ftruncate(s.descriptor, static_cast<off_t>(size)) != 0) {
+        s.failed = true;
         return false;
     }
     s.end_of_file = size;
@@ -163,6 +173,10 @@ CommitRank commit_rank(const HeldWrite& w) {
 
 // Applies the held writes in commit order; afterwards every byte of the file is committed.
 bool commit(FileState& s) {
+    if (s.failed) {
+        errno = EIO;
+        return false;
+    }
     ++s.statistics.commits;
     // The superblock about to be written records the end of the allocated space: the file
     // must reach it, or HDF5 would call the file truncated.
@@ -295,7 +309,7 @@ herr_t driver_close(H5FD_t* file) {
     auto* driver_file = reinterpret_cast<DriverFile*>(file);
     FileState& s = *driver_file->state;
     herr_t status = 0;
-    if (!s.held.empty() && !commit(s)) {
+    if (!s.failed && !s.held.empty() && !commit(s)) {
         status = push_error(__func__, H5E_WRITEERROR, system_error("commit at close"));
     }
     if (close(s.descriptor) != 0 && status == 0) {
@@ -393,6 +407,21 @@ herr_t driver_write(H5FD_t* file, H5FD_mem_t type, hid_t /*dxpl*/, haddr_t addre
         return push_error(__func__, H5E_OVERFLOW, "write past the end of the allocated space");
     }
     const auto* data = static_cast<const std::byte*>(buffer);
+    if (s.failed) {
+        // Held whole: nothing more reaches the disk (see FileState::failed).
+        try {
+            for (HeldWrite& w : s.held) {
+                if (w.address == address && w.bytes.size() == size) {
+                    std::memcpy(w.bytes.data(), data, size);
+                    return 0;
+                }
+            }
+            s.held.push_back(HeldWrite{address, type, std::vector<std::byte>(data, data + size)});
+            return 0;
+        } catch (const std::bad_alloc&) {
+            return push_error(__func__, H5E_CANTALLOC, "out of memory holding a write");
+        }
+    }
     // A block that starts below the committed end and runs past it (a heap extended in place)
     // is split: the part in new space goes out now, so that held and direct bytes never
     // overlap.
@@ -426,8 +455,16 @@ herr_t driver_write(H5FD_t* file, H5FD_mem_t type, hid_t /*dxpl*/, haddr_t addre
     }
 }
 
-herr_t driver_flush(H5FD_t* file, hid_t /*dxpl*/, hbool_t /*closing*/) {
-    if (!commit(state_of(file))) {
+herr_t driver_flush(H5FD_t* file, hid_t /*dxpl*/, hbool_t closing) {
+    FileState& s = state_of(file);
+    if (s.failed) {
+        // The close of a file whose write failed succeeds (see FileState::failed); an explicit
+        // commit reports the earlier failure.
+        return closing ? 0
+                       : push_error(__func__, H5E_WRITEERROR,
+                                    "an earlier write failed: the file keeps its last commit");
+    }
+    if (!commit(s)) {
         return push_error(__func__, H5E_WRITEERROR, system_error("commit"));
     }
     return 0;
@@ -436,6 +473,9 @@ herr_t driver_flush(H5FD_t* file, hid_t /*dxpl*/, hbool_t /*closing*/) {
 herr_t driver_truncate(H5FD_t* file, hid_t /*dxpl*/, hbool_t /*closing*/) {
     // Only ever grows the file to the allocated end: shrinking could cut committed bytes.
     FileState& s = state_of(file);
+    if (s.failed) {
+        return 0;
+    }
     if (s.end_of_file < s.end_of_allocation && !resize(s, s.end_of_allocation)) {
         return push_error(__func__, H5E_SEEKERROR, system_error("ftruncate"));
     }

@@ -179,7 +179,14 @@ void fail(const std::filesystem::path& file, std::string_view what) {
     std::string message = "run file '" + file.string() + "': cannot " + std::string(what);
     const std::string stack = error_stack();
     if (!stack.empty()) {
-        message += " (HDF5: " + stack + ")";
+        // The innermost cause first (a full disk, a missing folder…), HDF5's path to it after.
+        const std::size_t last = stack.rfind("; ");
+        const std::string innermost = stack.substr(last == std::string::npos ? 0 : last + 2);
+        const std::size_t function_end = innermost.find("(): ");
+        message +=
+            ": " +
+            (function_end == std::string::npos ? innermost : innermost.substr(function_end + 4)) +
+            " (HDF5: " + stack + ")";
     }
     throw RunFileError(message);
 }

@@ -11,6 +11,10 @@
 // advance() may end at a time slightly before `until` when the method steps on a fixed grid
 // (it never steps past `until`): the frame records state.time, not the requested instant.
 //
+// Interruption: a method checks stop_requested() at every step (or every few hundred events)
+// and, once it is set, returns from advance() early with `state` consistent at the time it
+// reached (state.time < until); the driver writes that state as a last frame.
+//
 // Failure: a run that diverges throws RunFailure (core/errors.hpp). If the method could put
 // `state` back to its last good state before throwing, it says so (RunFailure::state_valid) and
 // the driver writes that state as a last frame.
@@ -19,6 +23,7 @@
 #include "core/scene.hpp"
 #include "core/state.hpp"
 
+#include <atomic>
 #include <functional>
 #include <span>
 #include <string>
@@ -64,7 +69,15 @@ class Method {
         progress_ = std::move(progress);
     }
 
+    // A flag set from outside the run (by a signal handler: SIGINT, SIGTERM) that asks the
+    // method to stop advancing; nullptr or 0: run on.
+    void set_stop(const std::atomic<int>* stop) { stop_ = stop; }
+
   protected:
+    bool stop_requested() const {
+        return stop_ != nullptr && stop_->load(std::memory_order_relaxed) != 0;
+    }
+    const std::atomic<int>* stop_flag() const { return stop_; }
     void report_progress(double time) const {
         if (progress_) {
             progress_(time);
@@ -73,6 +86,7 @@ class Method {
 
   private:
     std::function<void(double)> progress_;
+    const std::atomic<int>* stop_ = nullptr;
 };
 
 } // namespace grains

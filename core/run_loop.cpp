@@ -57,6 +57,10 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
         writer = std::make_unique<RunWriter<D>>(options.output, scene, method.name(), names);
     }
     method.set_progress(options.progress);
+    method.set_stop(options.stop);
+    auto stop_value = [&] {
+        return options.stop == nullptr ? 0 : options.stop->load(std::memory_order_relaxed);
+    };
 
     std::vector<double> row(names.size());
     FrameContacts<D> contacts;
@@ -81,11 +85,23 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
         method.start(state);
         record();
         for (std::size_t k = 1; k < times.size(); ++k) {
+            if (stop_value() != 0) {
+                summary.interrupted_by = stop_value();
+                break;
+            }
+            const double before = state.time;
             method.advance(state, times[k]);
-            record();
+            // A method stopped before its first step of the interval has nothing new to record.
+            if (state.time != before || stop_value() == 0) {
+                record();
+            }
+        }
+        if (summary.interrupted_by == 0 && stop_value() != 0 &&
+            summary.simulated_time < times.back()) {
+            summary.interrupted_by = stop_value();
         }
         if (writer) {
-            writer->finish("completed");
+            writer->finish(summary.interrupted_by != 0 ? "interrupted" : "completed");
         }
     } catch (const RunFailure& failure) {
         summary.failed = true;

@@ -9,9 +9,16 @@
 // A RunFailure thrown by the method ends the run: the file keeps every frame written so far,
 // gains the method's last good state as a final frame if the method restored it, and its status
 // attribute says why the run failed.
+//
+// A stop flag set from outside (a signal handler sets it to the signal's number) ends the run
+// early: the frame being written is finished, the method returns from advance() within a step
+// (md, cd) or 1024 events (ed), the state it reached is written as a last frame (its time is
+// then not an output instant), and the status attribute is "interrupted". A flag set after the
+// last output instant was recorded leaves a completed run.
 #include "core/method.hpp"
 #include "core/scene.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -23,6 +30,7 @@ namespace grains {
 struct RunOptions {
     std::filesystem::path output;              // HDF5 file; empty: nothing written
     std::function<void(double time)> progress; // called by the method while advancing
+    const std::atomic<int>* stop = nullptr;    // nonzero: stop (see above); nullptr: never
 };
 
 struct RunSummary {
@@ -36,6 +44,7 @@ struct RunSummary {
     std::vector<double> last_row;          // the last series row, same order
     bool failed = false;
     std::string failure;               // the RunFailure message
+    int interrupted_by = 0;            // the stop flag's value when the run stopped early
     std::vector<std::string> warnings; // the method's, at the end of the run
 
     // The value of a series in the last row; NaN if there is no such series.

@@ -42,7 +42,9 @@ class RunReader {
     // The --set overrides applied to the scene text, one per line (empty if none).
     const std::string& overrides() const { return overrides_; }
     const std::string& version() const { return version_; }
-    const std::string& status() const { return status_; } // "running", "completed", "failed: …"
+    const std::string& status() const {
+        return status_;
+    } // "running", "completed", "interrupted", "failed: …"
     std::uint64_t seed() const { return seed_; }
     std::size_t grain_count() const { return grains_; }
     std::size_t wall_count() const { return walls_; }

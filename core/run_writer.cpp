@@ -158,6 +158,9 @@ RunWriter<D>::RunWriter(const std::filesystem::path& file, const Scene<D>& scene
         misuse(path_, "scene grain arrays of different lengths");
     }
 
+    // Locked before H5Fcreate truncates the file: a second run must not cut the first's file.
+    lock_ = RunFileLock(path_);
+
     // Format: the 1.8-compatible structures the commit order is written for, and a file that
     // only grows (freed space is dropped, never reused).
     Handle creation = hdf5::property_list(H5P_FILE_CREATE, path_);
@@ -378,9 +381,11 @@ template <int D>
 void RunWriter<D>::finish(std::string_view status) {
     require_open("finish");
     const hdf5::QuietErrors quiet;
-    if (status != "completed" && status.substr(0, 8) != "failed: ") {
-        misuse(path_, "finish: status must be \"completed\" or \"failed: <message>\", not \"" +
-                          std::string(status) + "\"");
+    if (status != "completed" && status != "interrupted" && status.substr(0, 8) != "failed: ") {
+        misuse(path_,
+               "finish: status must be \"completed\", \"interrupted\" or \"failed: <message>\", "
+               "not \"" +
+                   std::string(status) + "\"");
     }
     finished_ = true;
     hdf5::write_attribute(file_.get(), "status", status, path_);
@@ -388,6 +393,7 @@ void RunWriter<D>::finish(std::string_view status) {
     frames_group_.reset();
     frame_dataset_creation_.reset();
     check_status(file_.close(), path_, "close the file");
+    lock_.release();
     if (options_.sidecar) {
         write_sidecar();
     }

@@ -25,6 +25,7 @@
 #include "core/frame_grain_counts.hpp"
 #include "core/hdf5_commit_driver.hpp"
 #include "core/hdf5_file.hpp"
+#include "core/run_file_lock.hpp"
 #include "core/run_layout.hpp"
 #include "core/scene.hpp"
 #include "core/state.hpp"
@@ -68,7 +69,8 @@ class RunWriter {
     void write_frame(const State<D>& state, const FrameContacts<D>& contacts,
                      const FrameGrainCounts& counts = {});
 
-    // "completed" or "failed: <message>"; commits, writes the complete sidecar and closes.
+    // "completed", "interrupted" (stopped by a signal) or "failed: <message>"; commits, writes the
+    // complete sidecar and closes.
     void finish(std::string_view status);
 
     const std::filesystem::path& path() const { return path_; }
@@ -89,6 +91,7 @@ class RunWriter {
     std::size_t walls_ = 0;
     std::vector<std::string> series_names_;
 
+    RunFileLock lock_; // before file_: released after the file is closed
     hdf5::Handle file_;
     hdf5::Handle frames_group_;
     hdf5::Handle frame_dataset_creation_; // contiguous, no fill, no time stamps

@@ -5,11 +5,13 @@
 #include "core/run_loop.hpp"
 #include "core/scene_reader.hpp"
 #include "problems/cli/check_report.hpp"
+#include "problems/cli/interrupt.hpp"
 #include "problems/cli/progress_line.hpp"
 #include "problems/cli/report_text.hpp"
 #include "problems/scenes/builtin_scenes.hpp"
 #include "solvers/registry.hpp"
 
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <variant>
@@ -63,6 +65,7 @@ int run_scene(const Scene<D>& scene, const std::string& method_name,
     RunOptions options;
     options.output = output;
     options.progress = [&progress](double t) { progress.update(t); };
+    options.stop = &install_interrupt_handlers();
     RunResult<D> result = run<D>(scene, *method, options);
     progress.finish();
     print_summary<D>(scene, *method, result, output, out);
@@ -72,7 +75,17 @@ int run_scene(const Scene<D>& scene, const std::string& method_name,
     if (result.summary.failed) {
         std::cerr << "grains: run failed: " << result.summary.failure << '\n';
     }
-    const int code = result.summary.failed ? 2 : 0;
+    int code = result.summary.failed ? 2 : 0;
+    if (const int signal = result.summary.interrupted_by; signal != 0 && !result.summary.failed) {
+        std::cerr << "grains: interrupted by " << (signal == SIGINT ? "SIGINT" : "SIGTERM")
+                  << " at t = " << g(result.summary.simulated_time)
+                  << (output.empty() ? std::string()
+                                     : ": " + output.string() + " keeps " +
+                                           std::to_string(result.summary.frames) +
+                                           " frames, status \"interrupted\"")
+                  << '\n';
+        code = 128 + signal; // the shell's convention for a process ended by a signal
+    }
     if (keep != nullptr) {
         *keep = std::move(result);
     }

@@ -11,12 +11,16 @@
 #include "solvers/registry.hpp"
 
 #include <CLI/CLI.hpp>
+#include <hdf5.h>
 #include <omp.h>
 
 #include <iostream>
 
 int main(int argc, char** argv) {
     using namespace grains;
+    // Every HDF5 failure reaches the user as one line (RunFileError, FCLib errors), including
+    // those of closes during unwinding, outside the calls that silence HDF5 themselves.
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     CLI::App app{"grains: discrete simulation of granular materials"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("grains ") + GRAINS_VERSION);

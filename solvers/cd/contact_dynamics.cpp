@@ -106,7 +106,7 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
     interval_max_iterations_ = 0;
     interval_worst_residual_ = 0.0;
     interval_unconverged_ = 0;
-    while (static_cast<double>(step_ + 1) * dt_ <= until + 1e-9 * dt_) {
+    while (static_cast<double>(step_ + 1) * dt_ <= until + 1e-9 * dt_ && !this->stop_requested()) {
         step(state);
         if (step_ % progress_interval == 0) {
             this->report_progress(state.time);

@@ -17,6 +17,10 @@ namespace grains::cd {
 namespace {
 
 [[noreturn]] void bad(const std::filesystem::path& path, const std::string& what) {
+    throw FclibError(path.string() + ": " + what);
+}
+
+[[noreturn]] void cannot_write(const std::filesystem::path& path, const std::string& what) {
     throw std::runtime_error(path.string() + ": " + what);
 }
 
@@ -241,7 +245,7 @@ void write_fclib(const std::filesystem::path& path, const FclibProblem& local,
     problem.info = &info;
     const QuietHdf5 quiet;
     if (!fclib_write_local(&problem, path.c_str())) {
-        bad(path, "FCLib could not write the local problem");
+        cannot_write(path, "FCLib could not write the local problem");
     }
     if (global != nullptr) {
         CsrMatrix M(global->M, global->dofs, global->dofs);
@@ -258,7 +262,7 @@ void write_fclib(const std::filesystem::path& path, const FclibProblem& local,
         g.spacedim = global->dimension;
         g.info = &info;
         if (!fclib_write_global(&g, path.c_str())) {
-            bad(path, "FCLib could not write the global problem");
+            cannot_write(path, "FCLib could not write the global problem");
         }
     }
 }

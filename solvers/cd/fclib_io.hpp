@@ -12,10 +12,18 @@
 #include "solvers/cd/sparse_problem.hpp"
 
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace grains::cd {
+
+// The file is not an FCLib problem this reader can use (missing, not HDF5, not FCLib,
+// inconsistent): bad input, exit 1 on the command line.
+class FclibError : public std::invalid_argument {
+  public:
+    using std::invalid_argument::invalid_argument;
+};
 
 struct FclibProblem {
     int dimension = 3; // spacedim
@@ -26,8 +34,8 @@ struct FclibProblem {
     std::string title, description;
 };
 
-// Reads the local form, or assembles it from the global form. Throws std::runtime_error naming
-// the file and what is wrong.
+// Reads the local form, or assembles it from the global form. Throws FclibError naming the file
+// and what is wrong.
 FclibProblem read_fclib(const std::filesystem::path& path);
 
 // A global problem to write (dimension D): M (block diagonal, one (D + spin) block per free
@@ -39,7 +47,8 @@ struct FclibGlobal {
     std::vector<double> f, w, mu;
 };
 
-// Writes the local form, and the global form when given, into a new file.
+// Writes the local form, and the global form when given, into a new file; throws
+// std::runtime_error if FCLib cannot.
 void write_fclib(const std::filesystem::path& path, const FclibProblem& local,
                  const FclibGlobal* global, const std::string& title,
                  const std::string& description);

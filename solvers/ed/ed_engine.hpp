@@ -56,6 +56,7 @@
 #include "solvers/ed/ed_neighbour_lists.hpp"
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -120,8 +121,10 @@ class EdEngine {
 
     // Sets every grain from scene.initial at t = 0, builds the cells (and lists), predicts.
     void start();
-    // Takes every event at t ≤ until from the calendar. Throws RunFailure (see above).
+    // Takes every event at t ≤ until from the calendar. Throws RunFailure (see above). Returns
+    // early, at time() < until, when the stop flag is set (checked every 1024 events).
     void run_until(double until);
+    bool stopped() const { return stopped_; }
     // Positions, velocities, spins, orientations, images and wall points at time t ≥ every
     // grain's clock (any t ≥ time()).
     void synchronise(double t, State<D>& out) const;
@@ -161,6 +164,7 @@ class EdEngine {
     std::uint32_t collisions_of(std::size_t grain) const { return counter_[slot_[grain]]; }
 
     void set_progress(std::function<void(double)> progress) { progress_ = std::move(progress); }
+    void set_stop(const std::atomic<int>* stop) { stop_ = stop; }
 
   private:
     // The event loop and every grain's first prediction, instantiated per (neighbour lists,
@@ -256,6 +260,8 @@ class EdEngine {
     std::size_t record_count_ = 0;
 
     std::function<void(double)> progress_;
+    const std::atomic<int>* stop_ = nullptr;
+    bool stopped_ = false;
 };
 
 extern template class EdEngine<2>;

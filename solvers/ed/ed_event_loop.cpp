@@ -13,6 +13,9 @@ namespace {
 
 // How often (in events) the engine reports its progress.
 constexpr std::uint64_t progress_interval = std::uint64_t{1} << 20;
+// How often (in events) the engine looks at the stop flag: a few microseconds of events, and
+// no atomic load in the loop's common path.
+constexpr std::uint64_t stop_interval = 1024;
 
 } // namespace
 
@@ -50,6 +53,7 @@ void EdEngine<D>::run_until(double until) {
 template <int D>
 template <bool Lists, bool Gravity, bool Fixed>
 void EdEngine<D>::loop(double until) {
+    stopped_ = false;
     if (n_ == 0) {
         return;
     }
@@ -107,6 +111,11 @@ void EdEngine<D>::loop(double until) {
         predict<Lists, Gravity, Fixed>(i);
         if ((counts_.events & (progress_interval - 1)) == 0 && progress_) {
             progress_(now_);
+        }
+        if ((counts_.events & (stop_interval - 1)) == 0 && stop_ != nullptr &&
+            stop_->load(std::memory_order_relaxed) != 0) {
+            stopped_ = true;
+            break;
         }
         if (counts_.events == next_renumber_) {
             renumber();

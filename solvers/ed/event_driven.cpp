@@ -50,6 +50,7 @@ std::vector<std::string> EventDriven<D>::series_names() const {
 template <int D>
 void EventDriven<D>::start(State<D>& state) {
     engine_.set_progress([this](double t) { this->report_progress(t); });
+    engine_.set_stop(this->stop_flag());
     engine_.start();
     engine_.synchronise(0.0, state);
     state_ = &state;
@@ -82,6 +83,14 @@ void EventDriven<D>::advance(State<D>& state, double until) {
         engine_.synchronise(t, state);
         close_interval(t);
         throw RunFailure(failure.what(), /*state_valid=*/true);
+    }
+    if (engine_.stopped()) {
+        // Interrupted: every event up to time() is taken, so the state there is consistent.
+        const double t = engine_.time();
+        engine_.synchronise(t, state);
+        close_interval(t);
+        interval_start_ = t;
+        return;
     }
     engine_.synchronise(until, state);
     close_interval(until);

@@ -92,7 +92,11 @@ void MolecularDynamics<D>::advance(State<D>& state, double until) {
     state_ = &state;
     const double dt = model_.timestep;
     // Steps land on the grid t_k = k Δt; a step that reaches `until` up to round-off is taken.
-    auto due = [&] { return static_cast<double>(step_ + 1) * dt <= until + 1e-9 * dt; };
+    // A stop request ends the advance after the current step, with forces evaluated and the
+    // state synchronised as at an output instant.
+    auto due = [&] {
+        return static_cast<double>(step_ + 1) * dt <= until + 1e-9 * dt && !this->stop_requested();
+    };
     if (fused_ && due()) {
         // One pass a step (fused_pass): the first update and the last evaluation of the advance
         // stand alone, the evaluations and updates between them are paired.

@@ -245,6 +245,79 @@ TEST_CASE("an unfinished writer marks its run failed", "[core][output]") {
     CHECK(run.method() == "cd");
 }
 
+TEST_CASE("a failed write keeps the file's last commit and the writer closes cleanly",
+          "[core][output]") {
+    // A disk that fills up after three frames: every later write fails. The writer reports the
+    // first failure, its destructor closes the file without an error (a failed close leaves
+    // HDF5 1.10 with a half-closed file that crashes it at exit) and the file keeps its frames.
+    ScratchFolder folder("disk_full");
+    const std::size_t n = 4;
+    const Scene<2> scene = run_scene<2>(n, 0, false);
+    bool full = false;
+    RunWriterOptions options;
+    options.disk_events = [&](const hdf5::DiskEvent&) {
+        if (full) {
+            throw std::runtime_error("no space left");
+        }
+    };
+    std::string message;
+    const std::string printed = captured_stderr([&] {
+        try {
+            RunWriter<2> writer(folder / "run.h5", scene, "md", run_series_names(), options);
+            for (std::size_t k = 0; k < 6; ++k) {
+                full = k == 3;
+                writer.write_frame(run_state<2>(n, 0, k), run_contacts<2>(n, 0, k, true));
+                writer.append_series(run_series_time(k), run_series_values(k));
+            }
+        } catch (const RunFileError& e) {
+            message = e.what();
+        }
+    });
+    CHECK(printed.empty());
+    CHECK(message.find("run.h5") != std::string::npos);
+    full = false;
+    {
+        const RunReader run(folder / "run.h5");
+        CHECK(run.status() == "running"); // the last commit: nothing after the failure reached it
+        REQUIRE(run.frame_count() == 3);
+        CHECK(run.series_length() == 3);
+        for (std::size_t k = 0; k < 3; ++k) {
+            CHECK(identical(run.read_state<2>(k), run_state<2>(n, 0, k)));
+        }
+    }
+    // The same path can be written again in this process: the failed file was closed.
+    RunWriter<2> again(folder / "run.h5", scene, "md", run_series_names());
+    again.finish("completed");
+    CHECK(RunReader(folder / "run.h5").status() == "completed");
+}
+
+TEST_CASE("a second writer of the same file is refused, the first one's file stays valid",
+          "[core][output]") {
+    ScratchFolder folder("locked");
+    const std::size_t n = 3;
+    const Scene<2> scene = run_scene<2>(n, 0, false);
+    RunWriter<2> first(folder / "run.h5", scene, "md", run_series_names());
+    first.write_frame(run_state<2>(n, 0, 0), run_contacts<2>(n, 0, 0, false));
+    first.append_series(run_series_time(0), run_series_values(0));
+    std::string message;
+    try {
+        RunWriter<2> second(folder / "run.h5", scene, "cd", run_series_names());
+    } catch (const RunFileError& e) {
+        message = e.what();
+    }
+    CHECK(message.find("is being written by another run") != std::string::npos);
+    first.write_frame(run_state<2>(n, 0, 1), run_contacts<2>(n, 0, 1, false));
+    first.append_series(run_series_time(1), run_series_values(1));
+    first.finish("interrupted");
+    const RunReader run(folder / "run.h5");
+    CHECK(run.status() == "interrupted");
+    CHECK(run.method() == "md");
+    CHECK(run.frame_count() == 2);
+    // Released at finish: the file can be written again.
+    RunWriter<2> third(folder / "run.h5", scene, "ed", {});
+    third.finish("completed");
+}
+
 TEST_CASE("a reader sees the committed frames of a run being written", "[core][output]") {
     ScratchFolder folder("live");
     const std::size_t n = 5;

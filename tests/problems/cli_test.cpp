@@ -1,9 +1,12 @@
 // The grains program as a user meets it: exit codes, one-line errors, check's numbers.
+#include "core/run_reader.hpp"
 #include "tests/support/text_file.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +14,12 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
+
+#include <spawn.h>
 #include <sys/wait.h>
+
+extern char** environ;
 
 using grains::test::read_text;
 
@@ -66,6 +74,59 @@ double number_after(const std::string& report, const std::string& label) {
     double x = NAN;
     line >> x;
     return x;
+}
+
+// A grains process running in the background, its output in files.
+struct Background {
+    pid_t pid = -1;
+    std::filesystem::path out, err;
+};
+
+Background start_cli(const std::string& name, const std::string& arguments) {
+    Background b;
+    b.out = scratch(name + ".stdout");
+    b.err = scratch(name + ".stderr");
+    // exec: the pid is grains' own, so that signals reach it and not the shell.
+    const std::string command = "exec " + std::string(GRAINS_CLI) + " " + arguments + " >" +
+                                b.out.string() + " 2>" + b.err.string();
+    const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+    REQUIRE(posix_spawn(&b.pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) ==
+            0);
+    return b;
+}
+
+// Waits for the process; the exit code, or 128 + the signal that ended it.
+Outcome wait_cli(const Background& b) {
+    int status = 0;
+    REQUIRE(waitpid(b.pid, &status, 0) == b.pid);
+    Outcome o;
+    o.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    o.out = read_text(b.out);
+    o.err = read_text(b.err);
+    return o;
+}
+
+// Polls the run file until it holds `frames` frames (a reader may open a run being written).
+bool wait_for_frames(const std::filesystem::path& file, std::size_t frames) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < deadline) {
+        try {
+            if (grains::RunReader(file).frame_count() >= frames) {
+                return true;
+            }
+        } catch (const std::exception&) {
+            // Not created yet.
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+}
+
+// A run whose second frame is far away: md's two grains of the DESIGN.md example resting on
+// their wall, one frame every 10⁴ time units (about 10⁸ steps, about a minute).
+std::string long_run(const std::string& method, const std::filesystem::path& out) {
+    return "run " + design_example.string() + " --method " + method + " --quiet --out " +
+           out.string() + " --set duration=1e5 --set output_interval=1e4";
 }
 
 int lines(const std::string& s) {
@@ -170,4 +231,99 @@ TEST_CASE("grains demo runs every method on the built-in scene", "[problems][cli
     CHECK(o.code == 0);
     CHECK(std::filesystem::exists(dir / "demo-free.h5"));
     CHECK(o.out.find("final velocities") != std::string::npos);
+}
+
+TEST_CASE("an output on a full disk is a run failure with one line, exit 2", "[problems][cli]") {
+    // /dev/full: every write fails with ENOSPC. HDF5 used to print ~100 lines of its error
+    // stack and crash at exit (SIGSEGV) on the file it could not close.
+    const Outcome o =
+        run_cli("run " + design_example.string() + " --method free --quiet --out /dev/full");
+    INFO(o.err);
+    CHECK(o.code == 2);
+    CHECK(lines(o.err) == 1);
+    CHECK(o.err.find("/dev/full") != std::string::npos);
+    CHECK(o.err.find("No space left on device") != std::string::npos);
+}
+
+TEST_CASE("a second run given the same --out is refused, exit 2; the first completes",
+          "[problems][cli][lock]") {
+    const std::filesystem::path out = scratch("shared.h5");
+    std::filesystem::remove(out);
+    const Background first =
+        start_cli("lock_first", "run " + design_example.string() + " --method md --quiet --out " +
+                                    out.string() +
+                                    " --set duration=600 --set "
+                                    "output_interval=2");
+    REQUIRE(wait_for_frames(out, 2));
+    const Outcome second =
+        run_cli("run " + design_example.string() + " --method cd --quiet --out " + out.string());
+    const Outcome o = wait_cli(first);
+    INFO(second.err << o.err);
+    CHECK(second.code == 2);
+    CHECK(lines(second.err) == 1);
+    CHECK(second.err.find("is being written by another run") != std::string::npos);
+    CHECK(o.code == 0);
+    const grains::RunReader run(out);
+    CHECK(run.status() == "completed");
+    CHECK(run.method() == "md");
+    CHECK(run.frame_count() == 301);
+}
+
+TEST_CASE("SIGTERM and SIGINT stop a run within a step: status interrupted, exit 143 and 130",
+          "[problems][cli][signal]") {
+    struct Case {
+        std::string method;
+        int signal;
+        int code;
+    };
+    for (const Case& c : {Case{"md", SIGTERM, 143}, Case{"cd", SIGINT, 130}}) {
+        const std::filesystem::path out = scratch("interrupted-" + c.method + ".h5");
+        std::filesystem::remove(out);
+        const Background b = start_cli("signal_" + c.method, long_run(c.method, out));
+        REQUIRE(wait_for_frames(out, 1));
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        const auto sent = std::chrono::steady_clock::now();
+        REQUIRE(kill(b.pid, c.signal) == 0);
+        const Outcome o = wait_cli(b);
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+        INFO(c.method << ": " << o.out << o.err);
+        CHECK(o.code == c.code);
+        CHECK(seconds < 5.0); // a frame interval takes tens of seconds
+        CHECK(lines(o.err) == 1);
+        CHECK(o.err.find("interrupted by") != std::string::npos);
+        const grains::RunReader run(out);
+        CHECK(run.status() == "interrupted");
+        // Frame 0, then the state the method stopped at, between the two output instants.
+        REQUIRE(run.frame_count() == 2);
+        CHECK(run.frame_time(1) > 0.0);
+        CHECK(run.frame_time(1) < 1e4);
+        CHECK(run.series_length() == 2);
+        const grains::State<2> last = run.read_state<2>(1);
+        CHECK(last.time == run.frame_time(1));
+        CHECK(std::isfinite(last.position[0].x()));
+    }
+}
+
+TEST_CASE("grains solve: a file that is not HDF5 or not FCLib is bad input, exit 1",
+          "[problems][cli]") {
+    const std::filesystem::path text = write_scene("not_hdf5.hdf5", "not an HDF5 file\n");
+    const Outcome not_hdf5 = run_cli("solve " + text.string());
+    CHECK(not_hdf5.code == 1);
+    CHECK(lines(not_hdf5.err) == 1);
+    CHECK(not_hdf5.err.find("not an HDF5 file") != std::string::npos);
+
+    // An HDF5 file that is no FCLib problem: a run file.
+    const std::filesystem::path run = scratch("not_fclib.h5");
+    REQUIRE(
+        run_cli("run " + design_example.string() + " --method free --quiet --out " + run.string())
+            .code == 0);
+    const Outcome not_fclib = run_cli("solve " + run.string());
+    CHECK(not_fclib.code == 1);
+    CHECK(lines(not_fclib.err) == 1);
+    CHECK(not_fclib.err.find("not an FCLib problem") != std::string::npos);
+
+    const Outcome missing = run_cli("solve " + scratch("missing.hdf5").string());
+    CHECK(missing.code == 1);
+    CHECK(lines(missing.err) == 1);
 }
