@@ -7,6 +7,7 @@ option(GRAINS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(GRAINS_WERROR "Treat compiler warnings as errors" ON)
 option(GRAINS_TESTS "Build the Catch2 tests" ON)
 option(GRAINS_BENCHMARKS "Build the benchmark programs (bench/)" ON)
+option(GRAINS_FUZZ "Build the libFuzzer targets (fuzz/, clang only, docs/fuzzing.md)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -57,6 +58,14 @@ if(GRAINS_SANITIZE)
   # of its 0.3 s start-up applying its million relative relocations (0.31 s → 0.22 s per
   # process). The instrumentation is the same; only the load address is fixed.
   target_link_options(grains_flags INTERFACE -fsanitize=address,undefined -no-pie)
+endif()
+if(GRAINS_FUZZ)
+  # Coverage for libFuzzer and the sanitizers in every library the fuzz targets link; the
+  # targets add -fsanitize=fuzzer at link (fuzz/CMakeLists.txt).
+  target_compile_options(grains_flags INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  target_link_options(grains_flags INTERFACE -fsanitize=address,undefined)
 endif()
 target_compile_definitions(grains_flags INTERFACE GRAINS_VERSION="${PROJECT_VERSION}")
 
@@ -122,4 +131,7 @@ if(GRAINS_TESTS)
 endif()
 if(GRAINS_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(GRAINS_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -3,19 +3,23 @@
 #
 #   ./setup.sh demo    install, build (release), run the built-in two-grain collision with every
 #                      method and write its HDF5 files under build/demo/
-#   ./setup.sh test    install, build release and ASan+UBSan, run every test under both
+#   ./setup.sh test    install, build release and ASan+UBSan, run every test under both, then
+#                      each fuzz target for 15 s (build/fuzz)
 #   ./setup.sh build   install and build the release tree only
+#   ./setup.sh fuzz [SECONDS]  build the fuzz targets, run each for SECONDS (default 300)
 #   ./setup.sh deps    install the packages only
 set -euo pipefail
 cd "$(dirname "$0")"
 
 # Build and run dependencies; python3-h5py and python3-matplotlib serve the post-processing
-# scripts under /usr/bin/python3.
+# scripts under /usr/bin/python3; clang (libFuzzer and the sanitizer runtimes in
+# libclang-rt-14-dev, OpenMP in libomp-14-dev) builds the fuzz targets.
 PACKAGES=(
   build-essential cmake ninja-build pkg-config clang-format
   libeigen3-dev libsuitesparse-dev libboost-graph-dev libhdf5-dev
   catch2 libtomlplusplus-dev libcli11-dev libfclib-dev
   python3-h5py python3-matplotlib
+  clang clang-14 libclang-rt-14-dev libomp-14-dev
 )
 
 as_root() {
@@ -57,6 +61,42 @@ format_check() {
   fi
 }
 
+# fuzz SECONDS: builds the fuzz targets (build/fuzz), replays the committed regression inputs
+# (fuzz/regressions/<target>/), then runs each target for SECONDS on a corpus seeded from the
+# repository's scene files, FCLib problems and fuzz/corpus/ (docs/fuzzing.md). Findings are
+# written to build/fuzz/findings/ and fail the command.
+fuzz() {
+  local seconds=$1
+  build fuzz
+  local corpus=build/fuzz/corpus findings=build/fuzz/findings
+  mkdir -p "$corpus/scene" "$corpus/files" "$findings"
+  local f
+  while IFS= read -r f; do
+    cp "$f" "$corpus/scene/${f//\//_}"
+  done < <(find problems validation fuzz/corpus/scene -name '*.toml' | sort)
+  for f in validation/fclib/*.hdf5 fuzz/corpus/files/*; do
+    cp "$f" "$corpus/files/${f//\//_}"
+  done
+  # Scenes: inputs past 8 KiB only add nesting depth, on which the reader is known to overflow
+  # its stack (a separate fix); run files and FCLib problems: up to 256 KiB, the seeds' size.
+  local -A max_len=([scene]=8192 [files]=262144)
+  local target program
+  for target in scene files; do
+    program=build/fuzz/fuzz/grains_fuzz_$target
+    local options=(-max_len="${max_len[$target]}" -timeout=10 -rss_limit_mb=2048
+                   -artifact_prefix="$findings/$target-" -print_final_stats=1)
+    local regressions=(fuzz/regressions/"$target"/*)
+    if [ -e "${regressions[0]}" ]; then
+      ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=cmake/lsan.supp \
+        UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+        "$program" "${options[@]}" "${regressions[@]}"
+    fi
+    ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=cmake/lsan.supp \
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      "$program" "${options[@]}" -max_total_time="$seconds" "$corpus/$target"
+  done
+}
+
 case "${1:-}" in
   deps)
     deps ;;
@@ -72,7 +112,10 @@ case "${1:-}" in
     build release grains grains_tests  # the programs the tests run; bench/ is built by build and demo
     ctest --preset release
     build asan
-    ctest --preset asan ;;
+    ctest --preset asan
+    fuzz 15 ;;
+  fuzz)
+    deps; fuzz "${2:-300}" ;;
   *)
     sed -n '2,9p' "$0" >&2
     exit 1 ;;

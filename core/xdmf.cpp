@@ -137,14 +137,14 @@ bool write_xdmf_sidecar(const std::filesystem::path& run_file) {
         return false;
     }
     std::vector<double> times(run.frame_count());
-    std::vector<std::vector<std::string>> counters(run.frame_count());
+    std::vector<std::vector<std::string>> frame_counters(run.frame_count());
     for (std::size_t k = 0; k < times.size(); ++k) {
         times[k] = run.frame_time(k);
-        counters[k] = run.grain_count_names(k);
+        frame_counters[k] = run.grain_count_names(k);
     }
     write_file_atomically(xdmf_sidecar_path(run_file),
                           xdmf_document(run.dimension(), run.grain_count(),
-                                        run_file.filename().string(), times, counters));
+                                        run_file.filename().string(), times, frame_counters));
     return true;
 }
 
