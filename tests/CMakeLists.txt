@@ -21,6 +21,7 @@ set(GRAINS_TESTS_UNOPTIMISED_UNDER_SANITIZERS
   laws/hertz_mindlin_test.cpp laws/linear_dashpot_test.cpp laws/tangential_history_test.cpp
   problems/cli_test.cpp problems/compare_test.cpp
   solvers/cd/collision_test.cpp solvers/cd/coulomb_local_test.cpp solvers/cd/cradle_test.cpp
+  solvers/cd/fclib_io_test.cpp
   solvers/cd/incline_test.cpp solvers/cd/pile_test.cpp
   solvers/ed/event_driven_test.cpp solvers/free/free_flight_test.cpp)
 

@@ -11,6 +11,7 @@ extern "C" {
 #include <algorithm>
 #include <memory>
 #include <stdexcept>
+#include <type_traits>
 
 namespace grains::cd {
 
@@ -40,67 +41,215 @@ class QuietHdf5 {
     void* data_ = nullptr;
 };
 
-struct Groups {
-    bool local = false, global = false;
+// An HDF5 object handle closed on scope exit.
+class Id {
+  public:
+    Id(hid_t id, herr_t (*closer)(hid_t)) : id_(id), closer_(closer) {}
+    ~Id() {
+        if (id_ >= 0) {
+            closer_(id_);
+        }
+    }
+    Id(const Id&) = delete;
+    Id& operator=(const Id&) = delete;
+    Id(Id&& other) noexcept : id_(other.id_), closer_(other.closer_) {
+        other.id_ = H5I_INVALID_HID;
+    }
+    Id& operator=(Id&&) = delete;
+    hid_t get() const { return id_; }
+    bool valid() const { return id_ >= 0; }
+
+  private:
+    hid_t id_;
+    herr_t (*closer_)(hid_t);
 };
 
-Groups probe(const std::filesystem::path& path) {
-    if (!std::filesystem::exists(path)) {
-        bad(path, "no such file");
-    }
-    const QuietHdf5 quiet;
-    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (file < 0) {
-        bad(path, "not an HDF5 file");
-    }
-    Groups g;
-    g.local = H5Lexists(file, "/fclib_local", H5P_DEFAULT) > 0;
-    g.global = H5Lexists(file, "/fclib_global", H5P_DEFAULT) > 0;
-    H5Fclose(file);
-    return g;
+bool exists(hid_t parent, const char* name) {
+    return H5Lexists(parent, name, H5P_DEFAULT) > 0;
 }
 
-std::vector<MatrixEntry> entries_of(const fclib_matrix* a, const std::filesystem::path& path,
-                                    const char* name) {
-    if (a == nullptr) {
-        bad(path, std::string("matrix ") + name + " is missing");
+Id open_group(const std::filesystem::path& path, hid_t parent, const std::string& where,
+              const char* name) {
+    Id group(exists(parent, name) ? H5Gopen2(parent, name, H5P_DEFAULT) : H5I_INVALID_HID,
+             H5Gclose);
+    if (!group.valid()) {
+        bad(path, "no group " + where + "/" + name);
     }
-    std::vector<MatrixEntry> e;
-    if (a->nz >= 0) {
+    return group;
+}
+
+// The elements of a numeric dataset, at least `minimum` of them. Its storage on disk must hold
+// them all: a dataset's declared size alone (unallocated, or compressed) could ask for any
+// amount of memory, whereas the file's size bounds what is read.
+template <class T>
+std::vector<T> read_numbers(const std::filesystem::path& path, hid_t group,
+                            const std::string& where, const char* name, std::size_t minimum) {
+    const std::string what = where + "/" + name;
+    Id dataset(exists(group, name) ? H5Dopen2(group, name, H5P_DEFAULT) : H5I_INVALID_HID,
+               H5Dclose);
+    if (!dataset.valid()) {
+        bad(path, "no dataset " + what);
+    }
+    const Id type(H5Dget_type(dataset.get()), H5Tclose);
+    const H5T_class_t type_class = type.valid() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+    if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) {
+        bad(path, "dataset " + what + " is not numeric");
+    }
+    const Id space(H5Dget_space(dataset.get()), H5Sclose);
+    const hssize_t count = space.valid() ? H5Sget_simple_extent_npoints(space.get()) : -1;
+    if (count < 0 || static_cast<std::size_t>(count) < minimum) {
+        bad(path, "dataset " + what + " holds " + std::to_string(count) + " values, " +
+                      std::to_string(minimum) + " expected");
+    }
+    const std::size_t element = H5Tget_size(type.get());
+    const std::size_t n = static_cast<std::size_t>(count);
+    if (element == 0 || H5Dget_storage_size(dataset.get()) < n * element) {
+        bad(path, "dataset " + what + " has less data on disk than its " + std::to_string(n) +
+                      " values (compressed or unwritten datasets are not read)");
+    }
+    std::vector<T> values(n);
+    const hid_t memory = std::is_same_v<T, int> ? H5T_NATIVE_INT : H5T_NATIVE_DOUBLE;
+    if (n > 0 && H5Dread(dataset.get(), memory, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
+        bad(path, "cannot read dataset " + what);
+    }
+    return values;
+}
+
+int read_int(const std::filesystem::path& path, hid_t group, const std::string& where,
+             const char* name) {
+    return read_numbers<int>(path, group, where, name, 1)[0];
+}
+
+// A fixed- or variable-length string dataset; empty when absent or unreadable (the title and
+// description are for the report only).
+std::string read_text(hid_t group, const char* name) {
+    if (!exists(group, name)) {
+        return {};
+    }
+    const Id dataset(H5Dopen2(group, name, H5P_DEFAULT), H5Dclose);
+    const Id type(dataset.valid() ? H5Dget_type(dataset.get()) : H5I_INVALID_HID, H5Tclose);
+    const Id space(dataset.valid() ? H5Dget_space(dataset.get()) : H5I_INVALID_HID, H5Sclose);
+    if (!type.valid() || !space.valid() || H5Tget_class(type.get()) != H5T_STRING ||
+        H5Sget_simple_extent_npoints(space.get()) != 1) {
+        return {};
+    }
+    if (H5Tis_variable_str(type.get()) > 0) {
+        const Id memory(H5Tcopy(H5T_C_S1), H5Tclose);
+        char* text = nullptr;
+        if (!memory.valid() || H5Tset_size(memory.get(), H5T_VARIABLE) < 0 ||
+            H5Dread(dataset.get(), memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &text) < 0) {
+            return {};
+        }
+        std::string out = text != nullptr ? text : "";
+        H5free_memory(text);
+        return out;
+    }
+    const std::size_t size = H5Tget_size(type.get());
+    if (size == 0 || H5Dget_storage_size(dataset.get()) < size) {
+        return {};
+    }
+    const Id memory(H5Tcopy(H5T_C_S1), H5Tclose);
+    std::string out(size, '\0');
+    if (!memory.valid() || H5Tset_size(memory.get(), size) < 0 ||
+        H5Dread(dataset.get(), memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) {
+        return {};
+    }
+    out.resize(std::min(out.size(), out.find('\0')));
+    return out;
+}
+
+// A sparse matrix group (m, n, nz, nzmax, p, i, x), every index checked against the shape.
+struct Matrix {
+    int m = 0, n = 0;
+    std::vector<MatrixEntry> entries;
+};
+
+Matrix read_matrix(const std::filesystem::path& path, hid_t parent, const std::string& where,
+                   const char* name) {
+    const std::string at = where + "/" + name;
+    const Id group = open_group(path, parent, where, name);
+    Matrix a;
+    a.m = read_int(path, group.get(), at, "m");
+    a.n = read_int(path, group.get(), at, "n");
+    const int nz = read_int(path, group.get(), at, "nz");
+    if (a.m < 0 || a.n < 0) {
+        bad(path, "matrix " + at + " has a negative size (" + std::to_string(a.m) + " × " +
+                      std::to_string(a.n) + ")");
+    }
+    auto index_error = [&] {
+        bad(path, "matrix " + at + " has indices outside its " + std::to_string(a.m) + " × " +
+                      std::to_string(a.n) + " shape");
+    };
+    if (nz >= 0) {
         // Triplets: FCLib says p = rows, i = columns; Siconos writes them the other way round.
+        const auto count = static_cast<std::size_t>(nz);
+        const std::vector<int> p = read_numbers<int>(path, group.get(), at, "p", count);
+        const std::vector<int> i = read_numbers<int>(path, group.get(), at, "i", count);
+        const std::vector<double> x = read_numbers<double>(path, group.get(), at, "x", count);
         int max_p = -1, max_i = -1;
-        for (int k = 0; k < a->nz; ++k) {
-            max_p = std::max(max_p, a->p[k]);
-            max_i = std::max(max_i, a->i[k]);
+        for (std::size_t k = 0; k < count; ++k) {
+            if (p[k] < 0 || i[k] < 0) {
+                index_error();
+            }
+            max_p = std::max(max_p, p[k]);
+            max_i = std::max(max_i, i[k]);
         }
-        const bool as_documented = max_p < a->m && max_i < a->n;
-        const bool swapped = max_i < a->m && max_p < a->n;
+        const bool as_documented = max_p < a.m && max_i < a.n;
+        const bool swapped = max_i < a.m && max_p < a.n;
         if (!as_documented && !swapped) {
-            bad(path, std::string("matrix ") + name + " has indices outside its " +
-                          std::to_string(a->m) + " × " + std::to_string(a->n) + " shape");
+            index_error();
         }
-        const bool rows_in_p = as_documented;
-        for (int k = 0; k < a->nz; ++k) {
-            e.push_back(rows_in_p ? MatrixEntry{a->p[k], a->i[k], a->x[k]}
-                                  : MatrixEntry{a->i[k], a->p[k], a->x[k]});
+        a.entries.reserve(count);
+        for (std::size_t k = 0; k < count; ++k) {
+            a.entries.push_back(as_documented ? MatrixEntry{p[k], i[k], x[k]}
+                                              : MatrixEntry{i[k], p[k], x[k]});
         }
-    } else if (a->nz == -1) { // compressed columns
-        for (int j = 0; j < a->n; ++j) {
-            for (int k = a->p[j]; k < a->p[j + 1]; ++k) {
-                e.push_back({a->i[k], j, a->x[k]});
+    } else if (nz == -1 || nz == -2) {
+        // Compressed columns (-1) or rows (-2): p has one more entry than columns (rows).
+        const bool columns = nz == -1;
+        const int outer = columns ? a.n : a.m;
+        const int inner = columns ? a.m : a.n;
+        const std::vector<int> p =
+            read_numbers<int>(path, group.get(), at, "p", static_cast<std::size_t>(outer) + 1);
+        const std::vector<int> i = read_numbers<int>(path, group.get(), at, "i", 0);
+        const std::vector<double> x = read_numbers<double>(path, group.get(), at, "x", 0);
+        const std::size_t stored = std::min(i.size(), x.size());
+        for (int o = 0; o < outer; ++o) {
+            if (p[o] < 0 || p[o] > p[o + 1] || static_cast<std::size_t>(p[o + 1]) > stored) {
+                bad(path, "matrix " + at + " has inconsistent column or row starts (p)");
             }
         }
-    } else if (a->nz == -2) { // compressed rows
-        for (int r = 0; r < a->m; ++r) {
-            for (int k = a->p[r]; k < a->p[r + 1]; ++k) {
-                e.push_back({r, a->i[k], a->x[k]});
+        for (int o = 0; o < outer; ++o) {
+            for (int k = p[o]; k < p[o + 1]; ++k) {
+                if (i[k] < 0 || i[k] >= inner) {
+                    index_error();
+                }
+                a.entries.push_back(columns ? MatrixEntry{i[k], o, x[k]}
+                                            : MatrixEntry{o, i[k], x[k]});
             }
         }
     } else {
-        bad(path, std::string("matrix ") + name +
-                      " has an unknown storage (nz = " + std::to_string(a->nz) + ")");
+        bad(path, "matrix " + at + " has an unknown storage (nz = " + std::to_string(nz) + ")");
     }
-    return e;
+    return a;
+}
+
+int read_spacedim(const std::filesystem::path& path, hid_t group, const std::string& where) {
+    const int dimension = read_int(path, group, where, "spacedim");
+    if (dimension != 2 && dimension != 3) {
+        bad(path, where + "/spacedim is " + std::to_string(dimension) + ", not 2 or 3");
+    }
+    return dimension;
+}
+
+void read_info(hid_t problem, FclibProblem& out) {
+    if (exists(problem, "info")) {
+        const Id info(H5Gopen2(problem, "info", H5P_DEFAULT), H5Gclose);
+        if (info.valid()) {
+            out.title = read_text(info.get(), "title");
+            out.description = read_text(info.get(), "description");
+        }
+    }
 }
 
 Eigen::SparseMatrix<double> sparse_of(const std::vector<MatrixEntry>& entries, int rows,
@@ -115,63 +264,57 @@ Eigen::SparseMatrix<double> sparse_of(const std::vector<MatrixEntry>& entries, i
     return a;
 }
 
-void info_of(const fclib_info* info, FclibProblem& out) {
-    if (info != nullptr) {
-        out.title = info->title ? info->title : "";
-        out.description = info->description ? info->description : "";
+void read_local(const std::filesystem::path& path, hid_t file, FclibProblem& out) {
+    const std::string where = "/fclib_local";
+    const Id problem = open_group(path, file, "", "fclib_local");
+    out.dimension = read_spacedim(path, problem.get(), where);
+    Matrix W = read_matrix(path, problem.get(), where, "W");
+    if (W.m != W.n || W.m % out.dimension != 0) {
+        bad(path, "inconsistent local problem (spacedim " + std::to_string(out.dimension) + ", W " +
+                      std::to_string(W.m) + " × " + std::to_string(W.n) + ")");
     }
+    const auto rows = static_cast<std::size_t>(W.m);
+    out.contacts = rows / static_cast<std::size_t>(out.dimension);
+    const Id vectors = open_group(path, problem.get(), where, "vectors");
+    std::vector<double> q =
+        read_numbers<double>(path, vectors.get(), where + "/vectors", "q", rows);
+    std::vector<double> mu =
+        read_numbers<double>(path, vectors.get(), where + "/vectors", "mu", out.contacts);
+    out.W = std::move(W.entries);
+    out.q.assign(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(rows));
+    out.mu.assign(mu.begin(), mu.begin() + static_cast<std::ptrdiff_t>(out.contacts));
+    read_info(problem.get(), out);
 }
 
-} // namespace
-
-FclibProblem read_fclib(const std::filesystem::path& path) {
-    const Groups groups = probe(path);
-    FclibProblem out;
-    const QuietHdf5 quiet;
-    if (groups.local) {
-        std::unique_ptr<fclib_local, void (*)(fclib_local*)> p(fclib_read_local(path.c_str()),
-                                                               fclib_delete_local);
-        if (!p) {
-            bad(path, "FCLib could not read the local problem");
-        }
-        out.dimension = p->spacedim;
-        const int rows = p->W->m;
-        if ((out.dimension != 2 && out.dimension != 3) || rows % out.dimension != 0 ||
-            p->W->n != rows) {
-            bad(path, "inconsistent local problem (spacedim " + std::to_string(out.dimension) +
-                          ", W " + std::to_string(p->W->m) + " × " + std::to_string(p->W->n) + ")");
-        }
-        out.contacts = static_cast<std::size_t>(rows / out.dimension);
-        out.W = entries_of(p->W, path, "W");
-        out.q.assign(p->q, p->q + rows);
-        out.mu.assign(p->mu, p->mu + out.contacts);
-        info_of(p->info, out);
-        return out;
-    }
-    if (!groups.global) {
-        bad(path, "neither /fclib_local nor /fclib_global: not an FCLib problem");
-    }
-    std::unique_ptr<fclib_global, void (*)(fclib_global*)> g(fclib_read_global(path.c_str()),
-                                                             fclib_delete_global);
-    if (!g) {
-        bad(path, "FCLib could not read the global problem");
-    }
-    out.dimension = g->spacedim;
+void read_global(const std::filesystem::path& path, hid_t file, FclibProblem& out) {
+    const std::string where = "/fclib_global";
+    const Id problem = open_group(path, file, "", "fclib_global");
+    out.dimension = read_spacedim(path, problem.get(), where);
     out.assembled_from_global = true;
-    const int dofs = g->M->m;
-    const int rows = g->H->n;
-    if ((out.dimension != 2 && out.dimension != 3) || rows % out.dimension != 0 ||
-        g->M->n != dofs || g->H->m != dofs) {
-        bad(path, "inconsistent global problem (M " + std::to_string(g->M->m) + " × " +
-                      std::to_string(g->M->n) + ", H " + std::to_string(g->H->m) + " × " +
-                      std::to_string(g->H->n) + ")");
+    const Matrix Mm = read_matrix(path, problem.get(), where, "M");
+    const Matrix Hm = read_matrix(path, problem.get(), where, "H");
+    const int dofs = Mm.m;
+    const int rows = Hm.n;
+    if (rows % out.dimension != 0 || Mm.n != dofs || Hm.m != dofs) {
+        bad(path, "inconsistent global problem (M " + std::to_string(Mm.m) + " × " +
+                      std::to_string(Mm.n) + ", H " + std::to_string(Hm.m) + " × " +
+                      std::to_string(Hm.n) + ")");
     }
-    if (g->G != nullptr && g->G->n > 0) {
+    if (exists(problem.get(), "G") && read_matrix(path, problem.get(), where, "G").n > 0) {
         bad(path, "global problems with equality constraints (G) are not supported");
     }
     out.contacts = static_cast<std::size_t>(rows / out.dimension);
-    const Eigen::SparseMatrix<double> M = sparse_of(entries_of(g->M, path, "M"), dofs, dofs);
-    const Eigen::SparseMatrix<double> H = sparse_of(entries_of(g->H, path, "H"), dofs, rows);
+    const Id vectors = open_group(path, problem.get(), where, "vectors");
+    const std::string at = where + "/vectors";
+    const std::vector<double> f_values =
+        read_numbers<double>(path, vectors.get(), at, "f", static_cast<std::size_t>(dofs));
+    const std::vector<double> w_values =
+        read_numbers<double>(path, vectors.get(), at, "w", static_cast<std::size_t>(rows));
+    const std::vector<double> mu =
+        read_numbers<double>(path, vectors.get(), at, "mu", out.contacts);
+
+    const Eigen::SparseMatrix<double> M = sparse_of(Mm.entries, dofs, dofs);
+    const Eigen::SparseMatrix<double> H = sparse_of(Hm.entries, dofs, rows);
     const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(M);
     if (ldlt.info() != Eigen::Success) {
         bad(path, "M is not symmetric positive definite (sparse Cholesky failed)");
@@ -182,8 +325,8 @@ FclibProblem read_fclib(const std::filesystem::path& path) {
     // are serial, each entry summed in one fixed order: W is the same with 1 or 2 threads.
     const Eigen::SparseMatrix<double> MinvH = ldlt.solve(H);
     const Eigen::SparseMatrix<double> W = H.transpose() * MinvH;
-    const Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(g->f, dofs);
-    const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(g->w, rows);
+    const Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(f_values.data(), dofs);
+    const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(w_values.data(), rows);
     const Eigen::VectorXd q = H.transpose() * ldlt.solve(f) + w;
     for (int c = 0; c < W.outerSize(); ++c) {
         for (Eigen::SparseMatrix<double>::InnerIterator it(W, c); it; ++it) {
@@ -194,8 +337,33 @@ FclibProblem read_fclib(const std::filesystem::path& path) {
         }
     }
     out.q.assign(q.data(), q.data() + rows);
-    out.mu.assign(g->mu, g->mu + out.contacts);
-    info_of(g->info, out);
+    out.mu.assign(mu.begin(), mu.begin() + static_cast<std::ptrdiff_t>(out.contacts));
+    read_info(problem.get(), out);
+}
+
+} // namespace
+
+// Read with the HDF5 library, not libfclib: libfclib's readers call exit(1) on any failing
+// HDF5 call (a missing dataset ends `grains solve` with its own message) and read datasets into
+// buffers sized from the file's m, n, nz and nzmax, so a file whose datasets disagree with them
+// overflows the heap. Here every size is checked against the data on disk.
+FclibProblem read_fclib(const std::filesystem::path& path) {
+    if (!std::filesystem::exists(path)) {
+        bad(path, "no such file");
+    }
+    const QuietHdf5 quiet;
+    const Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (!file.valid()) {
+        bad(path, "not an HDF5 file");
+    }
+    FclibProblem out;
+    if (exists(file.get(), "fclib_local")) {
+        read_local(path, file.get(), out);
+    } else if (exists(file.get(), "fclib_global")) {
+        read_global(path, file.get(), out);
+    } else {
+        bad(path, "neither /fclib_local nor /fclib_global: not an FCLib problem");
+    }
     return out;
 }
 

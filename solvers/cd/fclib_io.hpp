@@ -2,6 +2,9 @@
 // Frictional contact problems in the FCLib format (Acary, Brémond, Huber et al., the "Friction
 // Contact Library", fclib 3; Debian libfclib-dev), read and written with the library itself.
 //
+// Reading uses the HDF5 library directly and checks every size against the data on disk
+// (libfclib's readers exit the process on a failed HDF5 call); writing uses libfclib.
+//
 // Local form  : U = W r + q, μ per contact (spacedim 2 or 3), W of size (spacedim·contacts)².
 // Global form : M v = H r + f, U = Hᵀ v + w, μ; its local form is W = Hᵀ M⁻¹ H, q = Hᵀ M⁻¹ f + w,
 //               computed here with a sparse Cholesky factorisation of M.
