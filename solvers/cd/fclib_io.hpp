@@ -1,6 +1,6 @@
 #pragma once
 // Frictional contact problems in the FCLib format (Acary, Brémond, Huber et al., the "Friction
-// Contact Library", fclib 3; Debian libfclib-dev), read and written with the library itself.
+// Contact Library", fclib 3; Debian libfclib-dev).
 //
 // Reading uses the HDF5 library directly and checks every size against the data on disk
 // (libfclib's readers exit the process on a failed HDF5 call); writing uses libfclib.

@@ -252,8 +252,8 @@ TEST_CASE("a second run given the same --out is refused, exit 2; the first compl
     const Background first =
         start_cli("lock_first", "run " + design_example.string() + " --method md --quiet --out " +
                                     out.string() +
-                                    " --set duration=600 --set "
-                                    "output_interval=2");
+                                    " --set duration=300 --set "
+                                    "output_interval=1");
     REQUIRE(wait_for_frames(out, 2));
     const Outcome second =
         run_cli("run " + design_example.string() + " --method cd --quiet --out " + out.string());
