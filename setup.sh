@@ -61,12 +61,13 @@ format_check() {
   fi
 }
 
-# fuzz SECONDS: builds the fuzz targets (build/fuzz), replays the committed regression inputs
+# fuzz SECONDS [OPTION…]: builds the fuzz targets (build/fuzz), replays the committed regression inputs
 # (fuzz/regressions/<target>/), then runs each target for SECONDS on a corpus seeded from the
 # repository's scene files, FCLib problems and fuzz/corpus/ (docs/fuzzing.md). Findings are
-# written to build/fuzz/findings/ and fail the command.
+# written to build/fuzz/findings/ and fail the command. Further libFuzzer options follow.
 fuzz() {
   local seconds=$1
+  shift
   build fuzz
   local corpus=build/fuzz/corpus findings=build/fuzz/findings
   mkdir -p "$corpus/scene" "$corpus/files" "$findings"
@@ -93,7 +94,7 @@ fuzz() {
     fi
     ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=cmake/lsan.supp \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      "$program" "${options[@]}" -max_total_time="$seconds" "$corpus/$target"
+      "$program" "${options[@]}" "$@" -max_total_time="$seconds" "$corpus/$target"
   done
 }
 
@@ -113,7 +114,9 @@ case "${1:-}" in
     ctest --preset release
     build asan
     ctest --preset asan
-    fuzz 15 ;;
+    # A fixed seed: the same mutations at every CI run, so that a failure is a regression of
+    # the code, not the luck of the draw (the deeper `fuzz` command draws its seed).
+    fuzz 15 -seed=1 ;;
   fuzz)
     deps; fuzz "${2:-300}" ;;
   *)
