@@ -81,6 +81,11 @@ fuzz() {
   # Scenes: inputs past 8 KiB only add nesting depth, on which the reader is known to overflow
   # its stack (a separate fix); run files and FCLib problems: up to 256 KiB, the seeds' size.
   local -A max_len=([scene]=8192 [files]=262144)
+  # HDF5 allocates sizes read from the file and handles a failed malloc, as glibc's returns
+  # NULL for an impossible size: ASan's allocator is asked to do the same.
+  local -x ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
+  local -x LSAN_OPTIONS=suppressions=fuzz/lsan.supp
+  local -x UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   local target program
   for target in scene files; do
     program=build/fuzz/fuzz/grains_fuzz_$target
@@ -88,13 +93,9 @@ fuzz() {
                    -artifact_prefix="$findings/$target-" -print_final_stats=1)
     local regressions=(fuzz/regressions/"$target"/*)
     if [ -e "${regressions[0]}" ]; then
-      ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=cmake/lsan.supp \
-        UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-        "$program" "${options[@]}" "${regressions[@]}"
+      "$program" "${options[@]}" "${regressions[@]}"
     fi
-    ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=cmake/lsan.supp \
-      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      "$program" "${options[@]}" "$@" -max_total_time="$seconds" "$corpus/$target"
+    "$program" "${options[@]}" "$@" -max_total_time="$seconds" "$corpus/$target"
   done
 }
 
