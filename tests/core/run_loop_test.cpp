@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <filesystem>
 #include <unistd.h>
 
@@ -47,6 +48,28 @@ class FailingAt final : public Method<2> {
     FreeFlight<2> free_;
     double when_;
     bool restore_;
+};
+
+// A method that steps free flight by 0.01 and checks the stop flag at every step, as md and cd
+// do; at `when` it sets the flag itself, as a signal handler would.
+class SteppingStopped final : public Method<2> {
+  public:
+    SteppingStopped(const Scene<2>& scene, std::atomic<int>& flag, double when)
+        : free_(scene), flag_(flag), when_(when) {}
+    std::string name() const override { return "stepping"; }
+    void advance(State<2>& state, double until) override {
+        while (state.time + 0.01 <= until + 1e-12 && !this->stop_requested()) {
+            free_.advance(state, state.time + 0.01);
+            if (state.time >= when_) {
+                flag_.store(15);
+            }
+        }
+    }
+
+  private:
+    FreeFlight<2> free_;
+    std::atomic<int>& flag_;
+    double when_;
 };
 
 Scene<2> two_grains() {
@@ -127,4 +150,31 @@ TEST_CASE("a failing run keeps its frames, adds the restored state and says why"
         const State<2> last = reader.read_state<2>(reader.frame_count() - 1);
         CHECK(last.position[0].allFinite());
     }
+}
+
+TEST_CASE("a stop flag ends the run within a step: the state reached, status interrupted",
+          "[core][run_loop]") {
+    const Scene<2> scene = two_grains();
+    std::atomic<int> flag{0};
+    SteppingStopped method(scene, flag, 0.335);
+    RunOptions options;
+    options.output = scratch("interrupted.h5");
+    options.stop = &flag;
+    const RunResult<2> result = run<2>(scene, method, options);
+    CHECK(!result.summary.failed);
+    CHECK(result.summary.interrupted_by == 15);
+    CHECK(result.summary.simulated_time == Approx(0.34));
+    const RunReader reader(options.output);
+    CHECK(reader.status() == "interrupted");
+    // Frames at 0, 0.1, 0.2, 0.3, then the state at 0.34 where the method stopped.
+    REQUIRE(reader.frame_count() == 5);
+    CHECK(reader.frame_time(4) == Approx(0.34));
+    CHECK(reader.series_length() == 5);
+
+    // A flag set before a run starts: the first frame, then nothing more.
+    SteppingStopped again(scene, flag, 0.0);
+    options.output = scratch("stopped_at_once.h5");
+    const RunResult<2> at_once = run<2>(scene, again, options);
+    CHECK(at_once.summary.interrupted_by == 15);
+    CHECK(RunReader(options.output).frame_count() == 1);
 }

@@ -124,9 +124,13 @@ bool wait_for_frames(const std::filesystem::path& file, std::size_t frames) {
 
 // A run whose second frame is far away: md's two grains of the DESIGN.md example resting on
 // their wall, one frame every 10⁴ time units (about 10⁸ steps, about a minute).
+// ed: the elastic gas of validation/md/gas (1936 disks), about 130 time units a second.
 std::string long_run(const std::string& method, const std::filesystem::path& out) {
-    return "run " + design_example.string() + " --method " + method + " --quiet --out " +
-           out.string() + " --set duration=1e5 --set output_interval=1e4";
+    const std::filesystem::path scene =
+        method == "ed" ? std::filesystem::path(GRAINS_SOURCE_DIR) / "validation/md/gas/gas_2d.toml"
+                       : design_example;
+    return "run " + scene.string() + " --method " + method + " --quiet --out " + out.string() +
+           " --set duration=1e5 --set output_interval=1e4";
 }
 
 int lines(const std::string& s) {
@@ -276,7 +280,8 @@ TEST_CASE("SIGTERM and SIGINT stop a run within a step: status interrupted, exit
         int signal;
         int code;
     };
-    for (const Case& c : {Case{"md", SIGTERM, 143}, Case{"cd", SIGINT, 130}}) {
+    for (const Case& c :
+         {Case{"md", SIGTERM, 143}, Case{"cd", SIGINT, 130}, Case{"ed", SIGTERM, 143}}) {
         const std::filesystem::path out = scratch("interrupted-" + c.method + ".h5");
         std::filesystem::remove(out);
         const Background b = start_cli("signal_" + c.method, long_run(c.method, out));
