@@ -115,7 +115,7 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
     }
     set_step(steps.timestep);
     const double start = state.time;
-    for (std::uint64_t k = 1; k <= steps.count; ++k) {
+    for (std::uint64_t k = 1; k <= steps.count && !this->stop_requested(); ++k) {
         step(state, k == steps.count ? until : start + static_cast<double>(k) * dt_);
         this->tick_progress(state.time);
     }

@@ -1,6 +1,9 @@
 #pragma once
 // Frictional contact problems in the FCLib format (Acary, Brémond, Huber et al., the "Friction
-// Contact Library", fclib 3; Debian libfclib-dev), read and written with the library itself.
+// Contact Library", fclib 3; Debian libfclib-dev).
+//
+// Reading uses the HDF5 library directly and checks every size against the data on disk
+// (libfclib's readers exit the process on a failed HDF5 call); writing uses libfclib.
 //
 // Local form  : U = W r + q, μ per contact (spacedim 2 or 3), W of size (spacedim·contacts)².
 // Global form : M v = H r + f, U = Hᵀ v + w, μ; its local form is W = Hᵀ M⁻¹ H, q = Hᵀ M⁻¹ f + w,
@@ -12,10 +15,18 @@
 #include "solvers/cd/sparse_problem.hpp"
 
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace grains::cd {
+
+// The file is not an FCLib problem this reader can use (missing, not HDF5, not FCLib,
+// inconsistent): bad input, exit 1 on the command line.
+class FclibError : public std::invalid_argument {
+  public:
+    using std::invalid_argument::invalid_argument;
+};
 
 struct FclibProblem {
     int dimension = 3; // spacedim
@@ -26,8 +37,8 @@ struct FclibProblem {
     std::string title, description;
 };
 
-// Reads the local form, or assembles it from the global form. Throws std::runtime_error naming
-// the file and what is wrong.
+// Reads the local form, or assembles it from the global form. Throws FclibError naming the file
+// and what is wrong.
 FclibProblem read_fclib(const std::filesystem::path& path);
 
 // A global problem to write (dimension D): M (block diagonal, one (D + spin) block per free
@@ -39,7 +50,8 @@ struct FclibGlobal {
     std::vector<double> f, w, mu;
 };
 
-// Writes the local form, and the global form when given, into a new file.
+// Writes the local form, and the global form when given, into a new file; throws
+// std::runtime_error if FCLib cannot.
 void write_fclib(const std::filesystem::path& path, const FclibProblem& local,
                  const FclibGlobal* global, const std::string& title,
                  const std::string& description);

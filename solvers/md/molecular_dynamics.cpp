@@ -94,7 +94,8 @@ void MolecularDynamics<D>::advance(State<D>& state, double until) {
         return;
     }
     // Every orientation and synchronous velocity was brought up to date at the last instant
-    // (synchronise), so the step may change here.
+    // (synchronise), so the step may change here. A stop request ends the advance after the
+    // current step, with forces evaluated and the state synchronised as at an output instant.
     timestep_ = steps.timestep;
     const double start = state.time;
     std::uint64_t taken = 0;
@@ -107,13 +108,13 @@ void MolecularDynamics<D>::advance(State<D>& state, double until) {
         // stand alone, the evaluations and updates between them are paired.
         update(state);
         finish_step(state, time_after());
-        while (taken < steps.count) {
+        while (taken < steps.count && !this->stop_requested()) {
             fused_pass(state);
             finish_step(state, time_after());
         }
         evaluate_forces(state, timestep_);
     } else {
-        while (taken < steps.count) {
+        while (taken < steps.count && !this->stop_requested()) {
             update(state);
             finish_step(state, time_after());
             evaluate_forces(state, timestep_);
