@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <tuple>
 
 namespace grains {
 
@@ -204,6 +206,28 @@ void check_mass(TomlFields& f, double diameter, double density) {
     f.fail(density_alone ? "density" : "diameter", why.str());
 }
 
+// Every run reports the kinetic energy and checks that it is finite at every output instant: a
+// velocity or spin whose ½ m |v|² or ½ I |ω|² overflows would fail a run at t = 0 without a
+// frame. It is an input error, blamed on its key.
+template <int D>
+void check_kinetic_energy(TomlFields& f, double diameter, double density, const Vec<D>& velocity,
+                          const Spin<D>& spin) {
+    const double m = grain_mass<D>(diameter, density);
+    const double inertia = grain_inertia<D>(m, diameter);
+    const double translation = 0.5 * m * velocity.squaredNorm();
+    const double rotation = 0.5 * inertia * squared_norm(spin);
+    for (const auto& [key, energy, scale] : {std::tuple{"velocity", translation, m},
+                                             std::tuple{"angular_velocity", rotation, inertia}}) {
+        if (!std::isfinite(energy)) {
+            std::ostringstream why;
+            why << "gives a kinetic energy of " << energy << ": |" << key
+                << "| must stay below √(2 · 1.8e308 / " << (key[0] == 'v' ? "m" : "I")
+                << ") = " << std::sqrt(2.0 / scale) * std::sqrt(std::numeric_limits<double>::max());
+            f.fail(key, why.str());
+        }
+    }
+}
+
 template <int D>
 void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& path,
                  std::string_view text) {
@@ -221,6 +245,7 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
         const double density = f.number("density", Range::positive());
         const bool fixed = f.boolean("fixed", false);
         check_mass<D>(f, diameter, density);
+        check_kinetic_energy<D>(f, diameter, density, velocity, spin);
         for (int a = 0; a < D; ++a) {
             if (box.periodic[a] && !(position[a] >= box.lower[a] && position[a] < box.upper[a])) {
                 std::ostringstream why;

@@ -263,6 +263,8 @@ TEST_CASE("input that crashed or hung grains exits 1 with one line naming the ke
                                     "of 0"},
         {"cd.timestep=0", "[cd] timestep = 0: must be > 0"},
         {"md.skin=1e5", "[md] skin = 1e5: must be below L/2 − d_max = 9"},
+        {"grain.0.velocity=[-1e308,0]", "[[grain]] 0 velocity = [-1e308,0]: gives a kinetic "
+                                        "energy of inf: |velocity| must stay below"},
     };
     for (const Case& c : cases) {
         for (const char* command : {"check ", "run --quiet --method ed ",
@@ -284,7 +286,7 @@ TEST_CASE("a velocity that leaves the periodic box in one step is a run failure,
     for (const char* method : {"cd", "free"}) {
         const Outcome o =
             run_cli("run --quiet --method " + std::string(method) + " " + design_example.string() +
-                    " --set grain.0.velocity=[-1e308,0]" + " --out " + scratch("fast.h5").string());
+                    " --set grain.0.velocity=[-1e150,0]" + " --out " + scratch("fast.h5").string());
         INFO(method << ": " << o.out << o.err);
         CHECK(o.code == 2);
         CHECK(o.err.find("grains: run failed: a grain reached") != std::string::npos);
