@@ -259,6 +259,15 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
     }
 }
 
+template <int D>
+double largest_diameter(const Scene<D>& scene) {
+    double d_max = 0.0;
+    for (double d : scene.grains.diameter) {
+        d_max = std::max(d_max, d);
+    }
+    return d_max;
+}
+
 // The neighbour search of md and cd needs L > 2 (d_max + skin) on periodic axes: a skin given
 // in the scene is checked here, where its position is known (the defaults fit by
 // construction, core/scene.hpp default_skin).
@@ -267,10 +276,7 @@ void check_skin(const TomlFields& f, std::string_view key, const Scene<D>& scene
     if (!f.has(key) || !scene.box.defined) {
         return;
     }
-    double d_max = 0.0;
-    for (double d : scene.grains.diameter) {
-        d_max = std::max(d_max, d);
-    }
+    const double d_max = largest_diameter(scene);
     for (int a = 0; a < D; ++a) {
         const double L = scene.box.upper[a] - scene.box.lower[a];
         if (scene.box.periodic[a] && !(L > 2.0 * (d_max + skin))) {
@@ -352,10 +358,7 @@ void check_periodic_lengths(const Scene<D>& scene, const toml::table* box_table,
     if (!scene.box.defined || scene.grain_count() == 0) {
         return;
     }
-    double d_max = 0.0;
-    for (double d : scene.grains.diameter) {
-        d_max = std::max(d_max, d);
-    }
+    const double d_max = largest_diameter(scene);
     for (int a = 0; a < D; ++a) {
         const double L = scene.box.upper[a] - scene.box.lower[a];
         if (scene.box.periodic[a] && !(L > 2.0 * d_max)) {
