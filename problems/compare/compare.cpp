@@ -4,6 +4,7 @@
 #include "core/run_loop.hpp"
 #include "laws/linear_dashpot.hpp"
 #include "problems/cli/check_report.hpp"
+#include "problems/cli/interrupt.hpp"
 #include "problems/cli/progress_line.hpp"
 #include "problems/cli/report_text.hpp"
 #include "problems/compare/plot_script.hpp"
@@ -13,8 +14,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <variant>
 
@@ -119,6 +122,7 @@ Outcome run_one(const Scene<D>& scene, const std::string& name, const std::files
     RunOptions options;
     options.output = file;
     options.progress = [&progress](double t) { progress.update(t); };
+    options.stop = &install_interrupt_handlers();
     RunResult<D> result = run<D>(scene, *method, options);
     progress.finish();
     o.ran = true;
@@ -269,6 +273,17 @@ int compare(const Scene<D>& scene, const AnyScene& any, const CompareCommand& co
         const std::filesystem::path file = dir / (stem + "-" + name + ".h5");
         outcomes.push_back(run_one<D>(scene, name, file, command.quiet));
         const Outcome& o = outcomes.back();
+        if (const int signal = o.ran ? o.summary.interrupted_by : 0; signal != 0) {
+            // As `grains run` does (problems/cli/interrupt.hpp): the run's file keeps what it
+            // reached, status "interrupted"; no further method is run and no report is written.
+            out << "  " << name << ": interrupted at t = " << g(o.summary.simulated_time) << " -> "
+                << file.string() << '\n';
+            std::cerr << "grains: compare interrupted by "
+                      << (signal == SIGINT ? "SIGINT" : "SIGTERM") << " during " << name << ": "
+                      << file.string() << " keeps " << o.summary.frames
+                      << " frames, status \"interrupted\"; no report written\n";
+            return 128 + signal;
+        }
         if (!o.ran) {
             out << "  " << name << ": cannot run: " << o.reason << '\n';
         } else {

@@ -413,6 +413,28 @@ TEST_CASE("SIGTERM and SIGINT stop a run within a step: status interrupted, exit
     }
 }
 
+TEST_CASE("SIGTERM stops grains compare: the run being made is interrupted, exit 143",
+          "[problems][cli][signal]") {
+    const std::filesystem::path dir = scratch("compare_signal");
+    std::filesystem::remove_all(dir);
+    const Background b = start_cli("compare_signal",
+                                   "compare " + design_example.string() +
+                                       " --methods md,cd --no-plots --quiet --out " + dir.string() +
+                                       " --set duration=1e5 --set output_interval=1e4");
+    const std::filesystem::path md = dir / "design_example-md.h5";
+    REQUIRE(wait_for_frames(md, 1));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    REQUIRE(kill(b.pid, SIGTERM) == 0);
+    const Outcome o = wait_cli(b);
+    INFO(o.out << o.err);
+    CHECK(o.code == 143);
+    CHECK(lines(o.err) == 1);
+    CHECK(o.err.find("grains: compare interrupted by SIGTERM during md") != std::string::npos);
+    CHECK(grains::RunReader(md).status() == "interrupted");
+    CHECK_FALSE(std::filesystem::exists(dir / "design_example-cd.h5"));
+    CHECK_FALSE(std::filesystem::exists(dir / "report.md"));
+}
+
 TEST_CASE("grains solve: a file that is not HDF5 or not FCLib is bad input, exit 1",
           "[problems][cli]") {
     const std::filesystem::path text = write_scene("not_hdf5.hdf5", "not an HDF5 file\n");
