@@ -1,5 +1,6 @@
 #include "core/run_loop.hpp"
 
+#include "core/boundary_motion.hpp"
 #include "core/errors.hpp"
 #include "core/number_text.hpp"
 #include "core/observables.hpp"
@@ -78,13 +79,19 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     State<D>& state = result.state;
     state = scene.initial;
     state.time = 0.0;
+    BoundaryMotion<D>(scene).start(state);
     summary.method = method.name();
     summary.grains = scene.grain_count();
 
+    // Series: the common observables, the boundary's (core/boundary_motion.hpp), the method's.
     const std::vector<std::string> common = common_series_names<D>();
+    const BoundaryMotion<D> boundary(scene);
+    const std::vector<std::string> boundary_names = boundary.series_names();
     const std::vector<std::string> own = method.series_names();
     std::vector<std::string> names = common;
+    names.insert(names.end(), boundary_names.begin(), boundary_names.end());
     names.insert(names.end(), own.begin(), own.end());
+    const std::size_t own_first = common.size() + boundary_names.size();
     summary.series_names = {"time"};
     summary.series_names.insert(summary.series_names.end(), names.begin(), names.end());
 
@@ -113,7 +120,9 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
                     " (the last good frame is t = " + six_digits(summary.simulated_time) + ")");
             }
         }
-        method.series_values(std::span<double>(row.data() + common.size(), own.size()));
+        boundary.series_values(
+            state, std::span<double>(row.data() + common.size(), boundary_names.size()));
+        method.series_values(std::span<double>(row.data() + own_first, own.size()));
         method.contacts(state, contacts);
         method.grain_counts(counts);
         if (writer) {

@@ -20,6 +20,7 @@ void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, 
     g.mass.push_back(m);
     g.inertia.push_back(grain_inertia<D>(m, diameter));
     g.fixed.push_back(fixed ? 1 : 0);
+    g.body.push_back(-1);
 
     State<D>& s = scene.initial;
     s.position.push_back(position);
@@ -70,6 +71,70 @@ bool finite(const Vec<D>& v) {
     throw SceneError("scene: " + what);
 }
 
+// The driven boundary: every body has grains, every grain names an existing body, a force axis
+// has exactly one of servo gain and mass, a load-controlled wall an area.
+template <int D>
+void validate_boundary(const Scene<D>& scene) {
+    const std::size_t bodies = scene.bodies.size();
+    std::vector<std::size_t> members(bodies, 0);
+    for (std::size_t i = 0; i < scene.grains.size(); ++i) {
+        const std::int32_t b = scene.grains.body[i];
+        if (b < -1 || (b >= 0 && static_cast<std::size_t>(b) >= bodies)) {
+            fail("grain " + std::to_string(i) + ": body " + std::to_string(b) +
+                 " does not exist (" + std::to_string(bodies) + " bodies)");
+        }
+        if (b >= 0) {
+            if (scene.grains.fixed[i]) {
+                fail("grain " + std::to_string(i) + ": a grain of a body cannot also be fixed");
+            }
+            ++members[static_cast<std::size_t>(b)];
+        }
+    }
+    auto check_response = [](const std::string& name, double gain, double mass) {
+        if (!(gain >= 0.0 && mass >= 0.0 && std::isfinite(gain) && std::isfinite(mass)) ||
+            (gain > 0.0) == (mass > 0.0)) {
+            fail(name + "a force-controlled motion needs exactly one of servo_gain > 0 and "
+                        "mass > 0");
+        }
+    };
+    for (std::size_t b = 0; b < bodies; ++b) {
+        const Body<D>& body = scene.bodies[b];
+        const std::string name = "body " + std::to_string(b) + ": ";
+        if (members[b] == 0) {
+            fail(name + "has no grain");
+        }
+        if (!finite<D>(body.force) || !finite<D>(body.velocity.constant)) {
+            fail(name + "force and velocity must be finite");
+        }
+        const VelocityProgram<D>& p = body.velocity;
+        if (p.time.size() != p.value.size() || (p.scheduled() && p.time.front() != 0.0)) {
+            fail(name + "a velocity schedule starts at t = 0 with one velocity a time");
+        }
+        for (std::size_t k = 1; k < p.time.size(); ++k) {
+            if (!(p.time[k] > p.time[k - 1]) || !std::isfinite(p.time[k])) {
+                fail(name + "velocity schedule times must increase");
+            }
+        }
+        if (body.any_force_axis()) {
+            check_response(name, body.servo_gain, body.mass);
+            if (p.scheduled()) {
+                fail(name + "a velocity schedule needs every axis under velocity control");
+            }
+        }
+    }
+    for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+        const Wall<D>& wall = scene.walls[w];
+        if (!wall.load_controlled()) {
+            continue;
+        }
+        const std::string name = "wall " + std::to_string(w) + ": ";
+        if (!std::isfinite(wall.pressure) || !(wall.area > 0.0) || !std::isfinite(wall.area)) {
+            fail(name + "a load-controlled wall needs a finite pressure and an area > 0");
+        }
+        check_response(name, wall.servo_gain, wall.mass);
+    }
+}
+
 } // namespace
 
 template <int D>
@@ -115,8 +180,9 @@ void validate(const Scene<D>& scene) {
     const State<D>& s = scene.initial;
     const std::size_t n = g.size();
     if (g.density.size() != n || g.mass.size() != n || g.inertia.size() != n ||
-        g.fixed.size() != n || s.position.size() != n || s.velocity.size() != n ||
-        s.angular_velocity.size() != n || s.orientation.size() != n || s.image.size() != n) {
+        g.fixed.size() != n || g.body.size() != n || s.position.size() != n ||
+        s.velocity.size() != n || s.angular_velocity.size() != n || s.orientation.size() != n ||
+        s.image.size() != n) {
         fail("grain arrays of different lengths");
     }
     for (std::size_t i = 0; i < n; ++i) {
@@ -145,6 +211,7 @@ void validate(const Scene<D>& scene) {
             fail(name + "normal must be a unit vector");
         }
     }
+    validate_boundary(scene);
     const LawParameters& law = scene.law;
     if (law.friction < 0.0 || !std::isfinite(law.friction)) {
         fail("law.friction must be >= 0");
@@ -174,6 +241,14 @@ template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, double, doub
                            const Orientation<2>&, bool);
 template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double, const Spin<3>&,
                            const Orientation<3>&, bool);
+template <int D>
+std::size_t add_body(Scene<D>& scene, const Body<D>& body) {
+    scene.bodies.push_back(body);
+    return scene.bodies.size() - 1;
+}
+
+template std::size_t add_body<2>(Scene<2>&, const Body<2>&);
+template std::size_t add_body<3>(Scene<3>&, const Body<3>&);
 template double default_skin<2>(const Scene<2>&);
 template double default_skin<3>(const Scene<3>&);
 template void validate<2>(const Scene<2>&);

@@ -84,8 +84,10 @@ struct GrainProperties {
     std::vector<double> density;     // (n) mass per unit area in 2D, per unit volume in 3D
     std::vector<double> mass;        // (n) derived: grain_mass<D>(d, ρ)
     std::vector<double> inertia;     // (n) derived: grain_inertia<D>(m, d)
-    std::vector<std::uint8_t> fixed; // (n) 1: motion imposed (a grain glued in a rough wall):
-                                     // it keeps its velocity and spin whatever acts on it
+    std::vector<std::uint8_t> fixed; // (n) 1: motion imposed: it keeps its velocity and spin
+                                     // whatever acts on it (a grain of a rigid body is not
+                                     // "fixed"; see `body`)
+    std::vector<std::int32_t> body;  // (n) the rigid body the grain belongs to, or −1
 
     std::size_t size() const { return diameter.size(); }
 };
@@ -104,6 +106,7 @@ struct Scene {
     GrainProperties grains;
     State<D> initial; // t = 0 positions, velocities, orientations, spins
     std::vector<Wall<D>> walls;
+    std::vector<Body<D>> bodies; // rigid bodies of glued grains (rough walls)
     Box<D> box;
 
     // Interaction and methods
@@ -121,6 +124,12 @@ struct Scene {
     std::size_t grain_count() const { return grains.size(); }
     std::size_t wall_count() const { return walls.size(); }
     std::size_t body_count() const { return grains.size() + walls.size(); }
+    std::size_t rigid_body_count() const { return bodies.size(); }
+    // A grain that does not respond to contact forces: fixed, or glued in a rigid body (whose
+    // motion is the body's).
+    bool boundary_grain(std::size_t i) const {
+        return grains.fixed[i] != 0 || (!grains.body.empty() && grains.body[i] >= 0);
+    }
 };
 
 // Adds a grain (C++ scene building); mass and inertia are derived from diameter and density.
@@ -128,6 +137,11 @@ template <int D>
 void add_grain(Scene<D>& scene, const Vec<D>& position, const Vec<D>& velocity, double diameter,
                double density, const Spin<D>& angular_velocity = zero_spin<D>(),
                const Orientation<D>& orientation = identity_orientation<D>(), bool fixed = false);
+
+// Adds a rigid body (C++ scene building) and returns its index; its grains are those with
+// grains.body[i] equal to it.
+template <int D>
+std::size_t add_body(Scene<D>& scene, const Body<D>& body);
 
 // The number of output instants t_k of a run (core/run_loop.hpp), as a double: +∞ or a count
 // beyond any integer type for a tiny interval.
@@ -150,6 +164,8 @@ extern template void add_grain<2>(Scene<2>&, const Vec<2>&, const Vec<2>&, doubl
                                   const Spin<2>&, const Orientation<2>&, bool);
 extern template void add_grain<3>(Scene<3>&, const Vec<3>&, const Vec<3>&, double, double,
                                   const Spin<3>&, const Orientation<3>&, bool);
+extern template std::size_t add_body<2>(Scene<2>&, const Body<2>&);
+extern template std::size_t add_body<3>(Scene<3>&, const Body<3>&);
 extern template double default_skin<2>(const Scene<2>&);
 extern template double default_skin<3>(const Scene<3>&);
 extern template void validate<2>(const Scene<2>&);

@@ -145,6 +145,56 @@ Box<D> read_box(const toml::table* table, const std::string& path, std::string_v
     return box;
 }
 
+// A load-controlled wall: pressure P > 0 with its response (servo_gain or mass). Its area is
+// the product of the periodic lengths across it, so its normal lies along an axis and every
+// other axis is periodic. The normal part of `velocity` is the initial velocity of a massive
+// wall; a servo sets it (it must be 0).
+template <int D>
+void read_wall_load(TomlFields& f, const Box<D>& box, Wall<D>& wall) {
+    const bool servo = f.has("servo_gain"), massive = f.has("mass");
+    if (!f.has("pressure")) {
+        for (const char* key : {"servo_gain", "mass"}) {
+            if (f.has(key)) {
+                f.fail(key, "goes with pressure (a load-controlled wall)");
+            }
+        }
+        return;
+    }
+    wall.pressure = f.number("pressure", Range::positive());
+    if (servo == massive) {
+        f.fail("pressure", "a load-controlled wall needs one of servo_gain (the servo "
+                           "v = (P A − N)/g_p) and mass (M dv/dt = P A − N)");
+    }
+    wall.servo_gain = f.number("servo_gain", Range::positive(), 0.0);
+    wall.mass = f.number("mass", Range::positive(), 0.0);
+    int axis = -1;
+    for (int a = 0; a < D; ++a) {
+        if (std::abs(std::abs(wall.normal[a]) - 1.0) < 1e-12) {
+            axis = a;
+        }
+    }
+    if (axis < 0) {
+        f.fail("pressure", "a load-controlled wall needs a normal along an axis (its area is "
+                           "the periodic cross-section of the box)");
+    }
+    wall.area = 1.0;
+    for (int a = 0; a < D; ++a) {
+        if (a == axis) {
+            continue;
+        }
+        if (!box.defined || !box.periodic[a]) {
+            f.fail("pressure", std::string("a load-controlled wall needs the axes across it "
+                                           "periodic, for its area (axis ") +
+                                   axis_name(a) + " is not)");
+        }
+        wall.area *= box.upper[a] - box.lower[a];
+    }
+    if (servo && wall.velocity.dot(wall.normal) != 0.0) {
+        f.fail("velocity", "the servo sets the normal velocity of a load-controlled wall: its "
+                           "normal component must be 0");
+    }
+}
+
 template <int D>
 void read_walls(Scene<D>& scene, const toml::array* walls, const std::string& path,
                 std::string_view text) {
@@ -180,9 +230,117 @@ void read_walls(Scene<D>& scene, const toml::array* walls, const std::string& pa
                                      " component");
             }
         }
+        read_wall_load(f, scene.box, wall);
         f.finish();
         scene.walls.push_back(wall);
         scene.initial.wall_point.push_back(wall.point);
+    }
+}
+
+// `control = ["velocity", "force", …]`: one word an axis.
+template <int D>
+std::array<AxisControl, D> read_controls(TomlFields& f) {
+    std::array<AxisControl, D> control{};
+    const toml::node* node = f.raw("control");
+    if (node == nullptr) {
+        return control;
+    }
+    const toml::array* list = node->as_array();
+    if (list == nullptr || list->size() != static_cast<std::size_t>(D)) {
+        f.fail("control",
+               "expected " + std::to_string(D) + " words, one an axis: \"velocity\" or \"force\"");
+    }
+    for (int a = 0; a < D; ++a) {
+        const auto word = list->get(static_cast<std::size_t>(a))->value<std::string>();
+        if (!word || (*word != "velocity" && *word != "force")) {
+            f.fail("control",
+                   std::string("axis ") + axis_name(a) + ": expected \"velocity\" or \"force\"");
+        }
+        control[a] = *word == "force" ? AxisControl::force : AxisControl::velocity;
+    }
+    return control;
+}
+
+// `velocity_schedule = [[t, vx, vy], …]`: a piecewise-linear imposed velocity from t = 0.
+template <int D>
+void read_schedule(TomlFields& f, VelocityProgram<D>& program) {
+    const toml::node* node = f.raw("velocity_schedule");
+    if (node == nullptr) {
+        return;
+    }
+    const toml::array* rows = node->as_array();
+    if (rows == nullptr || rows->empty()) {
+        f.fail("velocity_schedule", "expected a list of [t, velocity…] rows");
+    }
+    for (std::size_t k = 0; k < rows->size(); ++k) {
+        const toml::array* row = rows->get(k)->as_array();
+        const std::string which = "row " + std::to_string(k) + ": ";
+        if (row == nullptr || row->size() != static_cast<std::size_t>(D + 1)) {
+            f.fail("velocity_schedule",
+                   which + "expected [t, " + (D == 2 ? "vx, vy" : "vx, vy, vz") + "]");
+        }
+        double values[D + 1];
+        for (int c = 0; c <= D; ++c) {
+            const auto x = row->get(static_cast<std::size_t>(c))->value<double>();
+            if (!x || !std::isfinite(*x)) {
+                f.fail("velocity_schedule", which + "expected finite numbers");
+            }
+            values[c] = *x;
+        }
+        if (k == 0 && values[0] != 0.0) {
+            f.fail("velocity_schedule", "the first row is at t = 0");
+        }
+        if (k > 0 && !(values[0] > program.time.back())) {
+            f.fail("velocity_schedule", which + "times must increase");
+        }
+        program.time.push_back(values[0]);
+        program.value.push_back(Eigen::Map<const Vec<D>>(values + 1));
+    }
+}
+
+template <int D>
+void read_bodies(Scene<D>& scene, const toml::array* bodies, const std::string& path,
+                 std::string_view text) {
+    if (bodies == nullptr) {
+        return;
+    }
+    for (std::size_t b = 0; b < bodies->size(); ++b) {
+        TomlFields f(*bodies->get(b)->as_table(), "[[body]] " + std::to_string(b), path, text);
+        Body<D> body;
+        body.control = read_controls<D>(f);
+        body.velocity.constant = f.vector<D>("velocity", Vec<D>::Zero());
+        body.force = f.vector<D>("force", Vec<D>::Zero());
+        read_schedule<D>(f, body.velocity);
+        if (f.has("velocity_schedule") && f.has("velocity")) {
+            f.fail("velocity_schedule", "replaces velocity: give one of them");
+        }
+        body.servo_gain = f.number("servo_gain", Range::non_negative(), 0.0);
+        body.mass = f.number("mass", Range::non_negative(), 0.0);
+        if (body.any_force_axis()) {
+            if ((body.servo_gain > 0.0) == (body.mass > 0.0)) {
+                f.fail(f.has("servo_gain") ? "servo_gain" : "control",
+                       "force axes need exactly one of servo_gain > 0 (the servo v = (F + "
+                       "F_grains)/g_p) and mass > 0 (M dv/dt = F + F_grains)");
+            }
+            if (body.velocity.scheduled()) {
+                f.fail("velocity_schedule", "needs every axis under velocity control");
+            }
+            for (int a = 0; a < D; ++a) {
+                if (body.control[a] == AxisControl::force && body.servo_gain > 0.0 &&
+                    body.velocity.constant[a] != 0.0) {
+                    f.fail("velocity", std::string("the servo sets the velocity of force axis ") +
+                                           axis_name(a) + ": it must be 0 there");
+                }
+            }
+        } else {
+            for (const char* key : {"force", "servo_gain", "mass"}) {
+                if (f.has(key)) {
+                    f.fail(key, "applies to force axes: this body has none (control)");
+                }
+            }
+        }
+        f.finish();
+        scene.bodies.push_back(body);
     }
 }
 
@@ -244,6 +402,15 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
         const double diameter = f.number("diameter", Range::positive());
         const double density = f.number("density", Range::positive());
         const bool fixed = f.boolean("fixed", false);
+        if (f.has("body") && scene.bodies.empty()) {
+            f.raw("body");
+            f.fail("body", "names a rigid body, but the scene has no [[body]]");
+        }
+        const std::int64_t body =
+            f.integer("body", 0, static_cast<std::int64_t>(scene.bodies.size()) - 1, -1);
+        if (fixed && body >= 0) {
+            f.fail("fixed", "a grain of a body moves with it: it cannot also be fixed");
+        }
         check_mass<D>(f, diameter, density);
         check_kinetic_energy<D>(f, diameter, density, velocity, spin);
         for (int a = 0; a < D; ++a) {
@@ -256,6 +423,20 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
         }
         f.finish();
         add_grain<D>(scene, position, velocity, diameter, density, spin, orientation, fixed);
+        scene.grains.body.back() = static_cast<std::int32_t>(body);
+    }
+}
+
+template <int D>
+void check_bodies_have_grains(const Scene<D>& scene, const toml::array* tables,
+                              const std::string& path) {
+    for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
+        if (std::find(scene.grains.body.begin(), scene.grains.body.end(),
+                      static_cast<std::int32_t>(b)) == scene.grains.body.end()) {
+            throw SceneError(where(tables->get(b)->source(), path) + "[[body]] " +
+                             std::to_string(b) +
+                             " has no grain: give grains body = " + std::to_string(b));
+        }
     }
 }
 
@@ -400,7 +581,10 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
     const toml::table* box_table = sub_table(top, "box");
     scene.box = read_box<D>(box_table, path, text);
     read_walls<D>(scene, table_array(top, "wall"), path, text);
+    const toml::array* body_tables = table_array(top, "body");
+    read_bodies<D>(scene, body_tables, path, text);
     read_grains<D>(scene, table_array(top, "grain"), path, text);
+    check_bodies_have_grains<D>(scene, body_tables, path);
     check_periodic_lengths<D>(scene, box_table, path);
     read_methods<D>(scene, top, path, text);
     top.finish();

@@ -32,12 +32,14 @@ void VerletList<D>::rebuild(std::vector<Vec<D>>& position, State<D>& state) {
     search_.rebuild(scene_.box, position, scene_.grains.diameter, skin_);
     search_.find_wall_candidates(scene_.walls, state.wall_point, position, scene_.grains.diameter,
                                  skin_);
-    const std::vector<std::uint8_t>& fixed = scene_.grains.fixed;
+    const Scene<D>& scene = scene_;
     contact_keys_from_candidates<D>(
         search_.pairs(), search_.wall_candidates(), std::span<const ImageCount<D>>(state.image),
         scene_.walls.size(), keys_,
-        [&fixed](const CandidatePair& p) { return !(fixed[p.i] && fixed[p.j]); },
-        [&fixed](const WallCandidate& w) { return !fixed[w.grain]; });
+        [&scene](const CandidatePair& p) {
+            return !(scene.boundary_grain(p.i) && scene.boundary_grain(p.j));
+        },
+        [&scene](const WallCandidate& w) { return !scene.boundary_grain(w.grain); });
     network_.update(keys_);
 
     const std::span<const ContactKey> keys = network_.keys();

@@ -34,8 +34,9 @@ class VerletList {
     VerletList(const Scene<D>& scene, double skin);
 
     // Rebuilds from `position` (wrapped in place, with the image counters of `state`), the
-    // walls at state.wall_point. Pairs of two fixed grains, and fixed grains on walls, are left
-    // out: boundary bodies do not interact with each other.
+    // walls at state.wall_point. Pairs of two boundary grains (fixed, or of bodies:
+    // Scene::boundary_grain), and boundary grains on walls, are left out: boundary bodies do not
+    // interact with each other.
     void rebuild(std::vector<Vec<D>>& position, State<D>& state);
 
     // True when a grain moved by more than s/2 since the last rebuild (given the largest squared

@@ -1,5 +1,6 @@
 #include "solvers/cd/contact_dynamics.hpp"
 
+#include "core/boundary_motion.hpp"
 #include "core/contact_components.hpp"
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
@@ -28,6 +29,10 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
             scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : default_skin(scene)) {
     if (!(dt_ > 0.0)) {
         throw SceneError("cd: [cd] timestep is required (a fixed step > 0)");
+    }
+    if (!scene.bodies.empty() || BoundaryMotion<D>(scene).any_load_control()) {
+        throw SceneError("cd: rigid bodies ([[body]]) and load-controlled walls are not run by "
+                         "cd in this build");
     }
     const StepChoice grid = step_dividing(scene.output_interval, dt_);
     if (grid.adjusted) {
@@ -94,6 +99,7 @@ template <int D>
 void ContactDynamics<D>::start(State<D>& state) {
     step_ = 0;
     state.time = 0.0;
+    BoundaryMotion<D>(scene_).start(state);
     positions_ = state.position;
     list_.rebuild(positions_, state);
     state.position = positions_;

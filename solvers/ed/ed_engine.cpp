@@ -132,7 +132,7 @@ void EdEngine<D>::build_lists() {
 template <int D>
 void EdEngine<D>::synchronise(double t, State<D>& out) const {
     const std::size_t n = n_;
-    out.resize(n, scene_.wall_count());
+    out.resize(n, scene_.wall_count(), scene_.bodies.size());
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint32_t g = scene_index_[i]; // out is in the scene's order
         const Flight<D>& f = flight_[i];
@@ -151,6 +151,7 @@ void EdEngine<D>::synchronise(double t, State<D>& out) const {
     }
     for (std::size_t w = 0; w < scene_.wall_count(); ++w) {
         out.wall_point[w] = scene_.walls[w].point_at(t);
+        out.wall_velocity[w] = scene_.walls[w].velocity;
     }
     out.time = t;
 }

@@ -1,5 +1,6 @@
 #include "solvers/ed/event_driven.hpp"
 
+#include "core/boundary_motion.hpp"
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
 #include "core/observables.hpp"
@@ -9,6 +10,10 @@ namespace grains {
 template <int D>
 EventDriven<D>::EventDriven(const Scene<D>& scene)
     : scene_(scene), model_(make_ed_model(scene)), engine_(scene, model_) {
+    if (!scene.bodies.empty() || BoundaryMotion<D>(scene).any_load_control()) {
+        throw SceneError("ed: rigid bodies ([[body]]) and load-controlled walls are not run by "
+                         "ed in this build");
+    }
     if (scene.box.defined) {
         volume_ = 1.0;
         for (int a = 0; a < D; ++a) {

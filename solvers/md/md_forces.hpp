@@ -30,7 +30,8 @@
 // end samples α ḣ_w ḣ_mid Δt, ḣ_mid the rate at the middle of the kick, from the half-step rate
 // and the contact's own normal force: the window force changes ḣ by up to 2ζω₀Δt) and, when the
 // Coulomb projection acts, the friction work ‖F_T‖ times the plastic slip ‖F_T^trial − F_T‖/k_t.
-// Work of the boundary (walls and fixed grains, whose motion is imposed): −f·v_j^c Δt for a contact
+// Work of the boundary (walls, fixed grains and the grains of bodies: what moves them is not
+// these contacts): −f·v_j^c Δt for a contact
 // of a free grain i with a boundary body j (f·v_i^c Δt when the boundary body is i). Each contact
 // adds them to grain i's accumulators, so the totals are sums in a fixed order whatever the
 // threads. The elastic energy is a function of the configuration, computed at output instants
@@ -152,9 +153,10 @@ struct MdLoopArrays {
     std::uint8_t* dashpot_phase;
     const Wall<D>* walls;
     const Vec<D>* wall_point;
+    const Vec<D>* wall_velocity; // over the step being taken
 
     MdLoopArrays(const Scene<D>& scene, const State<D>& state, MdGrains<D>& grains,
-                 MdContacts<D>& contacts, VerletList<D>& list)
+                 MdContacts<D>& contacts, VerletList<D>& list, const std::vector<Vec<D>>& wall_v)
         : n(grains.body.size()), first(list.first.data()), body(list.body.data()),
           shift(list.shift.data()), offset(list.offset.data()), sphere(grains.sphere.data()),
           bodies(grains.body.data()), inverse_mass(grains.inverse_mass.data()),
@@ -169,7 +171,7 @@ struct MdLoopArrays {
           overlap(contacts.overlap.data()), cohesion(contacts.cohesion.data()),
           inverse_reduced_mass(contacts.inverse_reduced_mass.data()),
           dashpot_phase(contacts.dashpot_phase.data()), walls(scene.walls.data()),
-          wall_point(state.wall_point.data()) {}
+          wall_point(state.wall_point.data()), wall_velocity(wall_v.data()) {}
 };
 
 // What a touching contact adds to its first grain i.
@@ -337,8 +339,8 @@ template <int D, NormalLaw Law, bool Cohesive>
                 }
                 continue;
             }
-            touching_contact<D, Law, Cohesive>(c, i, j, true, -wl.normal, h, wl.velocity, ctx, a,
-                                               sums);
+            touching_contact<D, Law, Cohesive>(c, i, j, true, -wl.normal, h,
+                                               a.wall_velocity[j - a.n], ctx, a, sums);
         }
     }
     a.force_i[i] = sums.force;

@@ -34,7 +34,7 @@ bool finite_spin(const Vec<3>& w) {
 
 template <int D>
 MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
-    : scene_(scene), model_(make_md_model(scene)), list_(scene, model_.skin) {
+    : scene_(scene), model_(make_md_model(scene)), list_(scene, model_.skin), boundary_(scene) {
     if (!scene.md.allow_initial_overlap && scene.grain_count() > 0) {
         const InitialOverlaps overlaps = find_initial_overlaps(scene);
         if (overlaps.count > 0) {
@@ -49,7 +49,7 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
     grains_.inverse_inertia.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         grains_.sphere[i].radius = 0.5 * scene.grains.diameter[i];
-        const bool fixed = scene.grains.fixed[i] != 0;
+        const bool fixed = scene.boundary_grain(i);
         grains_.inverse_mass[i] = fixed ? 0.0 : 1.0 / scene.grains.mass[i];
         grains_.inverse_inertia[i] = fixed ? 0.0 : 1.0 / scene.grains.inertia[i];
     }
@@ -58,7 +58,10 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
     grains_.dissipated.assign(n, 0.0);
     grains_.boundary_work.assign(n, 0.0);
     grains_.loaded_as_second.assign(n, 0);
-    fused_ = n < parallel_threshold || omp_get_max_threads() == 1;
+    // A load-controlled wall or body moves with the load of the whole evaluation, which the
+    // fused pass has only at its end.
+    fused_ =
+        (n < parallel_threshold || omp_get_max_threads() == 1) && !boundary_.any_load_control();
 }
 
 template <int D>
@@ -72,6 +75,9 @@ void MolecularDynamics<D>::start(State<D>& state) {
     state_ = &state;
     step_ = 0;
     state.time = 0.0;
+    boundary_.start(state);
+    wall_v_ = state.wall_velocity;
+    body_v_ = body_v_end_ = state.body_velocity;
     for (std::size_t i = 0; i < state.size(); ++i) {
         MdBody<D>& b = grains_.body[i];
         grains_.sphere[i].x = state.position[i];
@@ -128,7 +134,25 @@ void MolecularDynamics<D>::finish_step(State<D>& state, double time) {
     ++step_;
     state.time = time;
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-        state.wall_point[w] = scene_.walls[w].point_at(state.time);
+        const Wall<D>& wall = scene_.walls[w];
+        if (wall.load_controlled()) {
+            state.wall_point[w] += timestep_ * wall_v_[w];
+        } else {
+            state.wall_point[w] = wall.point_at(state.time);
+        }
+        state.wall_velocity[w] = wall_v_[w];
+    }
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        // Force axes by the leapfrog's drift, velocity axes exactly.
+        Vec<D>& x = state.body_displacement[b];
+        x += timestep_ * body_v_[b];
+        const Vec<D> imposed = boundary_.imposed_body_displacement(b, state.time);
+        for (int a = 0; a < D; ++a) {
+            if (scene_.bodies[b].control[a] == AxisControl::velocity) {
+                x[a] = imposed[a];
+            }
+        }
+        state.body_velocity[b] = body_v_[b];
     }
     if (list_.stale(max_displacement2_, state)) {
         rebuild(state);
@@ -210,6 +234,7 @@ void MolecularDynamics<D>::update(State<D>& state) {
     // contact loop as a force (one array less to stream through every step).
     const double kick = previous_half_ + 0.5 * timestep_;
     previous_half_ = 0.5 * timestep_;
+    move_boundary(state, kick);
     const std::size_t n = grains_.body.size();
     double max2 = 0.0;
     std::size_t bad = n;
@@ -238,9 +263,10 @@ void MolecularDynamics<D>::fused_pass(State<D>& state) {
     const std::size_t n = grains_.body.size();
     const MdStepContext ctx{timestep_, timestep_, model_.friction, model_.kn, model_.kt};
     std::fill(grains_.loaded_as_second.begin(), grains_.loaded_as_second.end(), 0);
-    const MdLoopArrays<D> arrays(scene_, state, grains_, contacts_, list_);
     const double kick = previous_half_ + 0.5 * timestep_;
     previous_half_ = 0.5 * timestep_;
+    move_boundary(state, kick);
+    const MdLoopArrays<D> arrays(scene_, state, grains_, contacts_, list_, wall_v_);
     double max2 = 0.0;
     std::size_t bad = n;
     auto run = [&]<NormalLaw Law, bool Cohesive>() {
@@ -302,6 +328,115 @@ void MolecularDynamics<D>::synchronise(State<D>& state) {
             state.angular_velocity[i] = b.w;
         }
     }
+    synchronise_boundary(state);
+}
+
+template <int D>
+void MolecularDynamics<D>::synchronise_boundary(State<D>& state) {
+    // Loads at t_k, and synchronous velocities: imposed ones at t_k, a servo's from the load at
+    // t_k, a mass's by the half kick that ends the leapfrog's step (as for grains).
+    boundary_loads(state);
+    const double half = previous_half_;
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        const Wall<D>& wall = scene_.walls[w];
+        if (!wall.load_controlled()) {
+            state.wall_velocity[w] = wall.velocity;
+            continue;
+        }
+        const LoadResponse r = wall.response();
+        const double load = state.wall_force[w].dot(wall.normal);
+        const double vn = r.servo()
+                              ? r.respond(0.0, load, half)
+                              : wall_v_[w].dot(wall.normal) + half * (r.external + load) / r.mass;
+        state.wall_velocity[w] = boundary_.imposed_wall_velocity(w) + vn * wall.normal;
+    }
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        const Body<D>& body = scene_.bodies[b];
+        Vec<D> v = boundary_.imposed_body_velocity(b, state.time);
+        for (int a = 0; a < D; ++a) {
+            if (body.control[a] == AxisControl::force) {
+                const LoadResponse r = body.response(a);
+                const double load = state.body_force[b][a];
+                v[a] = r.servo() ? r.respond(0.0, load, half)
+                                 : body_v_[b][a] + half * (r.external + load) / r.mass;
+            }
+        }
+        state.body_velocity[b] = v;
+        for (const std::uint32_t i : boundary_.grains_of(b)) {
+            state.velocity[i] = v;
+        }
+    }
+}
+
+template <int D>
+void MolecularDynamics<D>::boundary_loads(State<D>& state) {
+    // Loads of the last evaluation: f_c is exerted by grain i on body j, so a wall's load is
+    // the sum of its contacts' f_c; a body's, the total force on its grains.
+    const std::size_t n = grains_.body.size();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const std::span<const Vec<D>> f = list_.network().force();
+    for (Vec<D>& w : state.wall_force) {
+        w.setZero();
+    }
+    for (const std::uint32_t c : wall_contacts_) {
+        state.wall_force[keys[c].j - n] += f[c];
+    }
+    if (scene_.bodies.empty()) {
+        return;
+    }
+    grain_force_.resize(n);
+    grain_torque_.resize(n);
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        for (const std::uint32_t i : boundary_.grains_of(b)) {
+            total_force(i, grain_force_[i], grain_torque_[i]);
+        }
+    }
+    boundary_.body_loads(grain_force_, grain_torque_, state);
+}
+
+template <int D>
+void MolecularDynamics<D>::move_boundary(State<D>& state, double kick) {
+    // Velocities of walls and bodies over the step from t_k (core/boundary.hpp): imposed axes
+    // from their program, force axes by LoadResponse with the loads of the evaluation at t_k
+    // (the leapfrog's kick: a servo's v = (F_ext + F_k)/g_p, a mass's v += kick (F_ext + F_k)/M).
+    if (boundary_.any_load_control()) {
+        boundary_loads(state);
+    }
+    const double dt = timestep_, t = state.time;
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        const Wall<D>& wall = scene_.walls[w];
+        if (!wall.load_controlled()) {
+            wall_v_[w] = wall.velocity;
+            continue;
+        }
+        const double vn = wall_v_[w].dot(wall.normal);
+        const double load = state.wall_force[w].dot(wall.normal);
+        wall_v_[w] = boundary_.imposed_wall_velocity(w) +
+                     wall.response().respond(vn, load, kick) * wall.normal;
+    }
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        const Body<D>& body = scene_.bodies[b];
+        const Vec<D> mean = (boundary_.imposed_body_displacement(b, t + dt) -
+                             boundary_.imposed_body_displacement(b, t)) /
+                            dt;
+        const Vec<D> end = boundary_.imposed_body_velocity(b, t + dt);
+        for (int a = 0; a < D; ++a) {
+            if (body.control[a] == AxisControl::velocity) {
+                body_v_[b][a] = mean[a];
+                body_v_end_[b][a] = end[a];
+                continue;
+            }
+            const LoadResponse r = body.response(a);
+            const double load = state.body_force[b][a];
+            body_v_[b][a] = r.respond(body_v_[b][a], load, kick);
+            body_v_end_[b][a] =
+                r.servo() ? body_v_[b][a] : body_v_[b][a] + 0.5 * dt * (r.external + load) / r.mass;
+        }
+        for (const std::uint32_t i : boundary_.grains_of(b)) {
+            grains_.body[i].v = body_v_[b];
+            grains_.body[i].v_end = body_v_end_[b];
+        }
+    }
 }
 
 template <int D>
@@ -323,6 +458,13 @@ void MolecularDynamics<D>::rebuild(State<D>& state) {
         list_.network().carry(contacts_.dashpot_phase, std::uint8_t{0});
     }
     set_contact_parameters(state);
+    wall_contacts_.clear();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+        if (keys[c].j >= n) {
+            wall_contacts_.push_back(static_cast<std::uint32_t>(c));
+        }
+    }
     max_displacement2_ = 0.0;
 }
 
@@ -396,7 +538,7 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
     const std::size_t n = state.size();
     const MdStepContext ctx{timestep_, elapsed, model_.friction, model_.kn, model_.kt};
     std::fill(grains_.loaded_as_second.begin(), grains_.loaded_as_second.end(), 0);
-    const MdLoopArrays<D> arrays(scene_, state, grains_, contacts_, list_);
+    const MdLoopArrays<D> arrays(scene_, state, grains_, contacts_, list_, wall_v_);
     // Blocks of grains, so that the arrays' addresses are read once per block, not per grain.
     constexpr std::size_t block = 256;
     const std::size_t blocks = (n + block - 1) / block;

@@ -40,6 +40,7 @@
 // Failure: a non-finite force, or a grain that would move by more than its diameter in the next
 // step, stops the run (RunFailure naming the step, the time and the grain); the frames written
 // so far are kept.
+#include "core/boundary_motion.hpp"
 #include "core/method.hpp"
 #include "core/verlet_list.hpp"
 #include "solvers/md/md_forces.hpp"
@@ -68,6 +69,8 @@ class MolecularDynamics final : public Method<D> {
 
   private:
     void rebuild(State<D>& state);
+    void move_boundary(State<D>& state, double kick);
+    void boundary_loads(State<D>& state);
     void set_contact_parameters(const State<D>& state);
     void evaluate_forces(const State<D>& state, double elapsed);
     // Inlined into the update loop (GCC's heuristics left it a call per grain).
@@ -83,11 +86,13 @@ class MolecularDynamics final : public Method<D> {
     void check_divergence(const State<D>& state, std::size_t bad) const;
     void catch_up_orientation(State<D>& state, std::size_t i);
     void synchronise(State<D>& state);
+    void synchronise_boundary(State<D>& state);
     double elastic_energy(const State<D>& state) const;
 
     const Scene<D>& scene_;
     MdModel<D> model_;
     VerletList<D> list_;
+    BoundaryMotion<D> boundary_;
     MdGrains<D> grains_;
     MdContacts<D> contacts_;
     std::vector<Vec<D>> positions_;   // scratch: positions handed to the list's rebuild
@@ -101,6 +106,15 @@ class MolecularDynamics final : public Method<D> {
     double previous_half_ = 0.0;
     double max_displacement2_ = 0.0; // of a grain since the last rebuild (squared)
     bool fused_ = false;             // one thread: evaluation and update in one pass a step
+
+    // The driven boundary (core/boundary_motion.hpp), integrated by the same leapfrog as the
+    // grains: half-step velocities of walls and bodies, and their end-of-step estimates.
+    std::vector<Vec<D>> wall_v_;               // (walls) velocity over the step being taken
+    std::vector<Vec<D>> body_v_;               // (bodies) velocity over the step being taken
+    std::vector<Vec<D>> body_v_end_;           // (bodies) estimate at the step's end
+    std::vector<std::uint32_t> wall_contacts_; // candidates whose second body is a wall
+    std::vector<Vec<D>> grain_force_;          // scratch: total contact force of each body grain
+    std::vector<Spin<D>> grain_torque_;
 };
 
 extern template class MolecularDynamics<2>;

@@ -1,0 +1,211 @@
+#include "core/boundary_motion.hpp"
+
+namespace grains {
+
+namespace {
+
+const char* axis_suffix(int a) {
+    return a == 0 ? "_x" : a == 1 ? "_y" : "_z";
+}
+
+} // namespace
+
+template <int D>
+BoundaryMotion<D>::BoundaryMotion(const Scene<D>& scene) : scene_(scene) {
+    const std::size_t n = scene.grain_count();
+    const std::size_t b_count = scene.bodies.size();
+    body_first_.assign(b_count + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::int32_t b = scene.grains.body.empty() ? -1 : scene.grains.body[i];
+        if (b >= 0) {
+            ++body_first_[static_cast<std::size_t>(b) + 1];
+        }
+    }
+    for (std::size_t b = 0; b < b_count; ++b) {
+        body_first_[b + 1] += body_first_[b];
+    }
+    body_grains_.resize(body_first_[b_count]);
+    std::vector<std::uint32_t> cursor(body_first_.begin(), body_first_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::int32_t b = scene.grains.body.empty() ? -1 : scene.grains.body[i];
+        if (b >= 0) {
+            body_grains_[cursor[static_cast<std::size_t>(b)]++] = static_cast<std::uint32_t>(i);
+        }
+    }
+    arm_.assign(n, Vec<D>::Zero());
+    for (std::size_t b = 0; b < b_count; ++b) {
+        Vec<D> centre = Vec<D>::Zero();
+        for (const std::uint32_t i : grains_of(b)) {
+            centre += scene.initial.position[i];
+        }
+        centre /= static_cast<double>(grains_of(b).size());
+        for (const std::uint32_t i : grains_of(b)) {
+            arm_[i] = scene.initial.position[i] - centre;
+        }
+        any_load_control_ = any_load_control_ || scene.bodies[b].any_force_axis();
+    }
+    for (const Wall<D>& w : scene.walls) {
+        any_load_control_ = any_load_control_ || w.load_controlled();
+    }
+}
+
+template <int D>
+Vec<D> BoundaryMotion<D>::imposed_wall_point(std::size_t w, double t) const {
+    const Wall<D>& wall = scene_.walls[w];
+    return wall.point + imposed_wall_velocity(w) * t;
+}
+
+template <int D>
+Vec<D> BoundaryMotion<D>::imposed_wall_velocity(std::size_t w) const {
+    const Wall<D>& wall = scene_.walls[w];
+    if (!wall.load_controlled()) {
+        return wall.velocity;
+    }
+    return wall.velocity - wall.velocity.dot(wall.normal) * wall.normal;
+}
+
+template <int D>
+Vec<D> BoundaryMotion<D>::imposed_body_displacement(std::size_t b, double t) const {
+    const Body<D>& body = scene_.bodies[b];
+    Vec<D> x = body.velocity.displacement(t);
+    for (int a = 0; a < D; ++a) {
+        if (body.control[a] == AxisControl::force) {
+            x[a] = 0.0;
+        }
+    }
+    return x;
+}
+
+template <int D>
+Vec<D> BoundaryMotion<D>::imposed_body_velocity(std::size_t b, double t) const {
+    const Body<D>& body = scene_.bodies[b];
+    Vec<D> v = body.velocity.at(t);
+    for (int a = 0; a < D; ++a) {
+        if (body.control[a] == AxisControl::force) {
+            v[a] = 0.0;
+        }
+    }
+    return v;
+}
+
+template <int D>
+void BoundaryMotion<D>::start(State<D>& state) const {
+    const std::size_t walls = scene_.walls.size();
+    const std::size_t bodies = scene_.bodies.size();
+    state.wall_point.resize(walls);
+    state.wall_velocity.assign(walls, Vec<D>::Zero());
+    state.wall_force.assign(walls, Vec<D>::Zero());
+    for (std::size_t w = 0; w < walls; ++w) {
+        const Wall<D>& wall = scene_.walls[w];
+        state.wall_point[w] = wall.point;
+        state.wall_velocity[w] = imposed_wall_velocity(w);
+        if (wall.load_controlled()) {
+            const LoadResponse r = wall.response();
+            const double vn =
+                r.servo() ? r.external / r.servo_gain : wall.velocity.dot(wall.normal);
+            state.wall_velocity[w] += vn * wall.normal;
+        }
+    }
+    state.body_displacement.assign(bodies, Vec<D>::Zero());
+    state.body_velocity.assign(bodies, Vec<D>::Zero());
+    state.body_force.assign(bodies, Vec<D>::Zero());
+    state.body_torque.assign(bodies, zero_spin<D>());
+    for (std::size_t b = 0; b < bodies; ++b) {
+        const Body<D>& body = scene_.bodies[b];
+        Vec<D> v = body.velocity.at(0.0);
+        for (int a = 0; a < D; ++a) {
+            if (body.control[a] == AxisControl::force && body.servo_gain > 0.0) {
+                v[a] = body.force[a] / body.servo_gain;
+            }
+        }
+        state.body_velocity[b] = v;
+        for (const std::uint32_t i : grains_of(b)) {
+            state.velocity[i] = v;
+            state.angular_velocity[i] = zero_spin<D>();
+        }
+    }
+}
+
+template <int D>
+void BoundaryMotion<D>::body_loads(std::span<const Vec<D>> grain_force,
+                                   std::span<const Spin<D>> grain_torque, State<D>& state) const {
+    for (std::size_t b = 0; b < bodies(); ++b) {
+        Vec<D> f = Vec<D>::Zero();
+        Spin<D> t = zero_spin<D>();
+        for (const std::uint32_t i : grains_of(b)) {
+            f += grain_force[i];
+            t += cross(arm_[i], grain_force[i]) + grain_torque[i];
+        }
+        state.body_force[b] = f;
+        state.body_torque[b] = t;
+    }
+}
+
+template <int D>
+std::vector<std::string> boundary_series_names(const Scene<D>& scene) {
+    std::vector<std::string> names;
+    for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+        const std::string p = "wall_" + std::to_string(w);
+        names.push_back(p + "_displacement");
+        names.push_back(p + "_load");
+        for (int a = 0; a < D; ++a) {
+            names.push_back(p + "_force" + axis_suffix(a));
+        }
+    }
+    for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
+        const std::string p = "body_" + std::to_string(b);
+        for (const char* what : {"_displacement", "_velocity", "_force"}) {
+            for (int a = 0; a < D; ++a) {
+                names.push_back(p + what + axis_suffix(a));
+            }
+        }
+        if constexpr (D == 2) {
+            names.push_back(p + "_torque");
+        } else {
+            for (int a = 0; a < 3; ++a) {
+                names.push_back(p + "_torque" + axis_suffix(a));
+            }
+        }
+    }
+    return names;
+}
+
+template <int D>
+std::vector<std::string> BoundaryMotion<D>::series_names() const {
+    return boundary_series_names(scene_);
+}
+
+template <int D>
+void BoundaryMotion<D>::series_values(const State<D>& state, std::span<double> out) const {
+    std::size_t k = 0;
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        const Vec<D>& n = scene_.walls[w].normal;
+        out[k++] = (state.wall_point[w] - scene_.walls[w].point).dot(n);
+        out[k++] = -state.wall_force[w].dot(n);
+        for (int a = 0; a < D; ++a) {
+            out[k++] = state.wall_force[w][a];
+        }
+    }
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        for (const auto* v :
+             {&state.body_displacement[b], &state.body_velocity[b], &state.body_force[b]}) {
+            for (int a = 0; a < D; ++a) {
+                out[k++] = (*v)[a];
+            }
+        }
+        if constexpr (D == 2) {
+            out[k++] = state.body_torque[b];
+        } else {
+            for (int a = 0; a < 3; ++a) {
+                out[k++] = state.body_torque[b][a];
+            }
+        }
+    }
+}
+
+template class BoundaryMotion<2>;
+template class BoundaryMotion<3>;
+template std::vector<std::string> boundary_series_names<2>(const Scene<2>&);
+template std::vector<std::string> boundary_series_names<3>(const Scene<3>&);
+
+} // namespace grains
