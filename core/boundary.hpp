@@ -116,8 +116,10 @@ struct LoadResponse {
         return servo() ? external / servo_gain : v + external * dt / mass;
     }
     double compliance(double dt) const { return servo() ? 1.0 / (servo_gain * dt) : 1.0 / mass; }
+    // The same, written without the split (defined at dt = 0 for a servo: the velocity of the
+    // present load).
     double respond(double v, double load, double dt) const {
-        return free_velocity(v, dt) + compliance(dt) * (load * dt);
+        return servo() ? (external + load) / servo_gain : v + (external + load) * dt / mass;
     }
 };
 

@@ -21,7 +21,7 @@ void common_series_values(const Scene<D>& scene, const State<D>& state, std::spa
     Vec<D> momentum = Vec<D>::Zero();
     const Vec<D> L = scene.box.length();
     for (std::size_t i = 0; i < state.size(); ++i) {
-        if (scene.grains.fixed[i]) {
+        if (scene.boundary_grain(i)) {
             continue;
         }
         const double m = scene.grains.mass[i];

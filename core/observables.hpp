@@ -9,8 +9,9 @@
 //                         crosses a periodic boundary along gravity keeps losing height)
 //   momentum_x, _y, _z    Σ m v
 //
-// Sums run over the free grains: fixed grains (glued in rough walls, motion imposed) are
-// boundary bodies like walls, and their imposed motion is no part of the system's energy.
+// Sums run over the free grains: fixed grains and the grains of rigid bodies are boundary
+// bodies like walls, and the boundary's motion is no part of the system's energy (its work on
+// the grains is: md's boundary_work).
 #include "core/scene.hpp"
 #include "core/state.hpp"
 

@@ -14,6 +14,7 @@ file(GLOB_RECURSE GRAINS_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_
 # gas 3-5 times), which costs more than the compile time saved. A new file keeps the preset's
 # optimisation until measured (ctest's times of both builds, side by side).
 set(GRAINS_TESTS_UNOPTIMISED_UNDER_SANITIZERS
+  core/boundary_motion_test.cpp
   core/contact_components_test.cpp core/contact_network_test.cpp core/initial_overlaps_test.cpp
   core/method_test.cpp
   core/packing_measures_test.cpp core/run_loop_test.cpp core/run_reader_test.cpp

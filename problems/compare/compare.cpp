@@ -99,7 +99,7 @@ long fastest_grain(const Scene<D>& scene) {
     double speed = -1.0;
     for (std::size_t i = 0; i < scene.grain_count(); ++i) {
         const double v = scene.initial.velocity[i].norm();
-        if (v > speed && !scene.grains.fixed[i]) {
+        if (v > speed && !scene.boundary_grain(i)) {
             speed = v;
             best = static_cast<long>(i);
         }

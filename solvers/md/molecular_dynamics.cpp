@@ -162,10 +162,13 @@ void MolecularDynamics<D>::finish_step(State<D>& state, double time) {
 
 template <int D>
 std::vector<std::string> MolecularDynamics<D>::warnings() const {
-    if (model_.timestep_notice.empty()) {
-        return {};
+    std::vector<std::string> out;
+    for (const std::string* notice : {&model_.timestep_notice, &servo_notice_}) {
+        if (!notice->empty()) {
+            out.push_back(*notice);
+        }
     }
-    return {model_.timestep_notice};
+    return out;
 }
 
 template <int D>
@@ -337,11 +340,24 @@ void MolecularDynamics<D>::synchronise_boundary(State<D>& state) {
     // t_k, a mass's by the half kick that ends the leapfrog's step (as for grains).
     boundary_loads(state);
     const double half = previous_half_;
+    const std::size_t n = grains_.body.size();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const std::span<const ContactStatus> status = list_.network().status();
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
         const Wall<D>& wall = scene_.walls[w];
         if (!wall.load_controlled()) {
             state.wall_velocity[w] = wall.velocity;
             continue;
+        }
+        if (wall.servo_gain > 0.0) {
+            double damping = 0.0, stiffness = 0.0;
+            for (const std::uint32_t c : wall_contacts_) {
+                if (keys[c].j - n == w && status[c] != ContactStatus::open) {
+                    damping += contacts_.damping[c];
+                    stiffness += contact_stiffness(c);
+                }
+            }
+            check_servo("wall " + std::to_string(w), wall.servo_gain, damping, stiffness);
         }
         const LoadResponse r = wall.response();
         const double load = state.wall_force[w].dot(wall.normal);
@@ -352,6 +368,24 @@ void MolecularDynamics<D>::synchronise_boundary(State<D>& state) {
     }
     for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
         const Body<D>& body = scene_.bodies[b];
+        if (body.any_force_axis() && body.servo_gain > 0.0) {
+            double damping = 0.0, stiffness = 0.0;
+            const auto add = [&](std::uint32_t c) {
+                if (status[c] != ContactStatus::open) {
+                    damping += contacts_.damping[c];
+                    stiffness += contact_stiffness(c);
+                }
+            };
+            for (const std::uint32_t i : boundary_.grains_of(b)) {
+                for (std::uint32_t c = list_.first[i]; c < list_.first[i + 1]; ++c) {
+                    add(c);
+                }
+                for (std::uint32_t k = list_.j_first[i]; k < list_.j_first[i + 1]; ++k) {
+                    add(list_.j_contacts[k]);
+                }
+            }
+            check_servo("body " + std::to_string(b), body.servo_gain, damping, stiffness);
+        }
         Vec<D> v = boundary_.imposed_body_velocity(b, state.time);
         for (int a = 0; a < D; ++a) {
             if (body.control[a] == AxisControl::force) {
@@ -366,6 +400,30 @@ void MolecularDynamics<D>::synchronise_boundary(State<D>& state) {
             state.velocity[i] = v;
         }
     }
+}
+
+template <int D>
+double MolecularDynamics<D>::contact_stiffness(std::uint32_t c) const {
+    if (model_.law == NormalLaw::linear) {
+        return model_.kn;
+    }
+    return 1.5 * contacts_.normal_stiffness[c] * std::sqrt(std::max(contacts_.overlap[c], 0.0));
+}
+
+template <int D>
+void MolecularDynamics<D>::check_servo(const std::string& what, double gain, double damping,
+                                       double stiffness) {
+    // The explicit servo v_{k+1/2} = (F_ext + F_k)/g_p on contacts of total damping A and
+    // stiffness K is stable for g_p > A + Δt K/2 (docs/theory/boundaries.md, "Servo"); below,
+    // the boundary chatters instead of holding its load.
+    const double bound = damping + 0.5 * timestep_ * stiffness;
+    if (gain > bound || !servo_notice_.empty()) {
+        return;
+    }
+    servo_notice_ = "md: the servo of " + what + " is unstable at t = " + six_digits(state_->time) +
+                    ": servo_gain = " + six_digits(gain) +
+                    " is below the damping of its contacts plus Δt K/2 = " + six_digits(bound) +
+                    "; raise servo_gain above it, or give the boundary a mass";
 }
 
 template <int D>

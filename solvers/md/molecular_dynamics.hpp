@@ -87,6 +87,8 @@ class MolecularDynamics final : public Method<D> {
     void catch_up_orientation(State<D>& state, std::size_t i);
     void synchronise(State<D>& state);
     void synchronise_boundary(State<D>& state);
+    void check_servo(const std::string& what, double gain, double damping, double stiffness);
+    double contact_stiffness(std::uint32_t c) const;
     double elastic_energy(const State<D>& state) const;
 
     const Scene<D>& scene_;
@@ -115,6 +117,7 @@ class MolecularDynamics final : public Method<D> {
     std::vector<std::uint32_t> wall_contacts_; // candidates whose second body is a wall
     std::vector<Vec<D>> grain_force_;          // scratch: total contact force of each body grain
     std::vector<Spin<D>> grain_torque_;
+    std::string servo_notice_; // a servo gain below its stability bound, seen at an instant
 };
 
 extern template class MolecularDynamics<2>;
