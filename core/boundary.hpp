@@ -11,6 +11,7 @@
 // with s nonzero only on periodic axes. In contact keys the shift is stored in its
 // wrap-invariant form  s' = s + n_i − n_j  (n = image counters), which does not change when
 // either grain is wrapped.
+#include "core/cell.hpp"
 #include "core/errors.hpp"
 #include "core/number_text.hpp"
 #include "core/space.hpp"
@@ -23,9 +24,6 @@
 #include <vector>
 
 namespace grains {
-
-template <int D>
-using ImageCount = Eigen::Matrix<std::int32_t, D, 1>;
 
 template <int D>
 struct Box {

@@ -1,5 +1,8 @@
 #include "core/boundary_motion.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace grains {
 
 namespace {
@@ -89,7 +92,65 @@ Vec<D> BoundaryMotion<D>::imposed_body_velocity(std::size_t b, double t) const {
 }
 
 template <int D>
+Vec<D> BoundaryMotion<D>::cell_rates(const Vec<D>& normal_stress) const {
+    const CellDrive<D>& drive = scene_.cell;
+    Vec<D> rate = drive.strain_rate;
+    for (int a = 0; a < D; ++a) {
+        if (drive.control[a] != CellControl::stress) {
+            continue;
+        }
+        rate[a] = (normal_stress[a] - drive.stress[a]) / drive.stress_viscosity;
+        if (drive.max_strain_rate > 0.0) {
+            rate[a] = std::clamp(rate[a], -drive.max_strain_rate, drive.max_strain_rate);
+        }
+    }
+    return rate;
+}
+
+template <int D>
+void BoundaryMotion<D>::advance_cell(Cell<D>& cell, double dt) const {
+    const double before = cell.upper[1] - cell.lower[1];
+    const Vec<D> c = cell.centre();
+    for (int a = 0; a < D; ++a) {
+        if (cell.strain_rate[a] != 0.0) {
+            const double half =
+                0.5 * (cell.upper[a] - cell.lower[a]) * std::exp(cell.strain_rate[a] * dt);
+            cell.lower[a] = c[a] - half;
+            cell.upper[a] = c[a] + half;
+        }
+    }
+    if (cell.shear_rate != 0.0) {
+        const double L0 = cell.upper[0] - cell.lower[0];
+        const double mean_height = 0.5 * (before + (cell.upper[1] - cell.lower[1]));
+        cell.shear_offset += cell.shear_rate * mean_height * dt;
+        while (cell.shear_offset >= 0.5 * L0) {
+            cell.shear_offset -= L0;
+            ++cell.shear_wraps;
+        }
+        while (cell.shear_offset < -0.5 * L0) {
+            cell.shear_offset += L0;
+            --cell.shear_wraps;
+        }
+    }
+}
+
+template <int D>
 void BoundaryMotion<D>::start(State<D>& state) const {
+    Cell<D>& cell = state.cell;
+    cell.lower = scene_.box.lower;
+    cell.upper = scene_.box.upper;
+    cell.periodic = scene_.box.periodic;
+    cell.strain_rate = scene_.cell.defined ? cell_rates(scene_.cell.stress) : Vec<D>::Zero();
+    cell.shear_rate = scene_.cell.defined ? scene_.cell.shear_rate : 0.0;
+    cell.shear_offset = 0.0;
+    cell.shear_wraps = 0;
+    if (scene_.cell.initial_mean_flow) {
+        for (std::size_t i = 0; i < state.size(); ++i) {
+            if (!scene_.boundary_grain(i)) {
+                state.velocity[i] += cell.affine_velocity(state.position[i]);
+            }
+        }
+    }
     const std::size_t walls = scene_.walls.size();
     const std::size_t bodies = scene_.bodies.size();
     state.wall_point.resize(walls);
@@ -167,6 +228,16 @@ std::vector<std::string> boundary_series_names(const Scene<D>& scene) {
             }
         }
     }
+    if (scene.cell.defined) {
+        for (const char* what : {"cell_length", "cell_strain_rate", "cell_stress"}) {
+            for (int a = 0; a < D; ++a) {
+                names.push_back(std::string(what) + axis_suffix(a));
+            }
+        }
+        names.push_back("cell_shear_displacement");
+        names.push_back("peculiar_kinetic_energy");
+        names.push_back("granular_temperature");
+    }
     return names;
 }
 
@@ -200,6 +271,27 @@ void BoundaryMotion<D>::series_values(const State<D>& state, std::span<double> o
                 out[k++] = state.body_torque[b][a];
             }
         }
+    }
+    if (scene_.cell.defined) {
+        const Cell<D>& c = state.cell;
+        for (const Vec<D>& v : {c.length(), c.strain_rate, c.measured_stress}) {
+            for (int a = 0; a < D; ++a) {
+                out[k++] = v[a];
+            }
+        }
+        out[k++] = c.shear_offset + static_cast<double>(c.shear_wraps) * c.length()[0];
+        // Σ m |v − u(x)|²/2 over the free grains (translation), and T = Σ m |v − u|² / (D n).
+        double twice = 0.0;
+        std::size_t free = 0;
+        for (std::size_t i = 0; i < state.size(); ++i) {
+            if (!scene_.boundary_grain(i)) {
+                twice += scene_.grains.mass[i] *
+                         (state.velocity[i] - c.affine_velocity(state.position[i])).squaredNorm();
+                ++free;
+            }
+        }
+        out[k++] = 0.5 * twice;
+        out[k++] = free > 0 ? twice / (D * static_cast<double>(free)) : 0.0;
     }
 }
 

@@ -53,10 +53,21 @@ class BoundaryMotion {
     void body_loads(std::span<const Vec<D>> grain_force, std::span<const Spin<D>> grain_torque,
                     State<D>& state) const;
 
+    // The periodic cell (core/cell.hpp). cell_rates: the strain rates ε̇ of the next step, the
+    // imposed ones on strain-rate axes and ε̇_a = (σ_aa − σ_a*)/η on stress axes (bounded by
+    // max_strain_rate), given the measured normal stresses σ_aa (compression positive; unused
+    // without stress axes). advance_cell: over a step of dt at the cell's rates, L ← L exp(ε̇ dt)
+    // about the centre, and Δ += γ̇ L̄_1 dt (L̄_1 the mean of L_1 over the step) wrapped into
+    // [−L_0/2, L_0/2) with its wraps counted.
+    Vec<D> cell_rates(const Vec<D>& normal_stress) const;
+    void advance_cell(Cell<D>& cell, double dt) const;
+    const CellDrive<D>& cell_drive() const { return scene_.cell; }
+
     // Series of the boundary, in this order: per wall w, wall_w_displacement ((p − p₀)·n),
     // wall_w_load (N = −F·n, compression positive), wall_w_force_x… ; per body b,
     // body_b_displacement_x…, body_b_velocity_x…, body_b_force_x…, body_b_torque (2D) or
-    // body_b_torque_x… (3D).
+    // body_b_torque_x… (3D); with a [cell], cell_length_x…, cell_strain_rate_x…, cell_stress_x…
+    // (the normal stresses the drive saw) and cell_shear_displacement (Δ_total).
     std::vector<std::string> series_names() const;
     void series_values(const State<D>& state, std::span<double> out) const;
 

@@ -228,26 +228,33 @@ struct KeepAll {
     }
 };
 
-// s' = s + n_i − n_j on axes 0 … D−1, zero past D: the image stored in a grain–grain key.
+// s' = s + n_i − n_j on axes 0 … D−1, zero past D: the image stored in a grain–grain key. In a
+// Lees–Edwards cell whose offset has wrapped w times (core/cell.hpp), the flow-axis component
+// is taken against the continuous offset: s'_0 = s_0 − s_1 w + n_i,0 − n_j,0.
 template <int D, class Shift>
 std::array<std::int32_t, 3> wrap_invariant_image(const Shift& shift, const ImageCount<D>& n_i,
-                                                 const ImageCount<D>& n_j) {
+                                                 const ImageCount<D>& n_j,
+                                                 std::int64_t shear_wraps = 0) {
     std::array<std::int32_t, 3> image{};
     for (int a = 0; a < D; ++a) {
         image[a] = static_cast<std::int32_t>(shift[a]) + n_i[a] - n_j[a];
     }
+    image[0] -= static_cast<std::int32_t>(static_cast<std::int64_t>(shift[1]) * shear_wraps);
     return image;
 }
 
-// The raw shift s = s' − n_i + n_j of contact `key` for the current image counters, so that the
-// branch vector is ℓ = x_j + box.offset(s) − x_i; zero for a wall contact (j ≥ image.size()).
+// The raw shift s = s' − n_i + n_j of contact `key` for the current image counters (and
+// Lees–Edwards wraps w: s_0 += s_1 w), so that the branch vector is ℓ = x_j + offset(s) − x_i;
+// zero for a wall contact (j ≥ image.size()).
 template <int D>
-ImageCount<D> contact_shift(const ContactKey& key, std::span<const ImageCount<D>> image) {
+ImageCount<D> contact_shift(const ContactKey& key, std::span<const ImageCount<D>> image,
+                            std::int64_t shear_wraps = 0) {
     ImageCount<D> s = ImageCount<D>::Zero();
     if (key.j < image.size()) {
         for (int a = 0; a < D; ++a) {
             s[a] = key.image[a] - image[key.i][a] + image[key.j][a];
         }
+        s[0] += static_cast<std::int32_t>(static_cast<std::int64_t>(s[1]) * shear_wraps);
     }
     return s;
 }
@@ -256,7 +263,8 @@ ImageCount<D> contact_shift(const ContactKey& key, std::span<const ImageCount<D>
 // keep_pair / keep_wall, in key order: for each grain i its grain–grain contacts (j < n) come
 // before its wall contacts (j = n + w), so the two sorted lists merge in one pass. The grain count
 // n is image.size(). If `pairs` is sorted by (i, j, shift) and `walls` by (grain, wall), the keys
-// are sorted: for a fixed pair, s ↦ s + n_i − n_j is a translation, which keeps the lexicographic
+// are sorted: for a fixed pair there is one shift (the neighbour search lists (i, j) once), and
+// the map to keys is a translation on the others (s ↦ s + n_i − n_j), which keeps the lexicographic
 // order. ContactNetwork::update() checks that order. Throws std::invalid_argument for a candidate
 // with i ≥ j, a body out of range or a nonzero shift past D. O(candidates).
 template <int D, std::ranges::forward_range Pairs, std::ranges::forward_range Walls,
@@ -266,7 +274,7 @@ requires GrainPairCandidate<std::ranges::range_value_t<Pairs>> &&
 void contact_keys_from_candidates(const Pairs& pairs, const Walls& walls,
                                   std::span<const ImageCount<D>> image, std::size_t wall_count,
                                   std::vector<ContactKey>& keys, KeepPair keep_pair = {},
-                                  KeepWall keep_wall = {}) {
+                                  KeepWall keep_wall = {}, std::int64_t shear_wraps = 0) {
     const std::size_t n = image.size();
     keys.clear();
     auto p = std::ranges::begin(pairs);
@@ -294,8 +302,8 @@ void contact_keys_from_candidates(const Pairs& pairs, const Walls& walls,
                 }
             }
             if (keep_pair(c)) {
-                keys.push_back(
-                    ContactKey{i, j, wrap_invariant_image<D>(c.shift, image[i], image[j])});
+                keys.push_back(ContactKey{
+                    i, j, wrap_invariant_image<D>(c.shift, image[i], image[j], shear_wraps)});
             }
         } else {
             const auto& c = *w;

@@ -19,7 +19,8 @@ void common_series_values(const Scene<D>& scene, const State<D>& state, std::spa
     double rotational = 0.0;
     double gravitational = 0.0;
     Vec<D> momentum = Vec<D>::Zero();
-    const Vec<D> L = scene.box.length();
+    // The lengths of the cell now (a [cell] may deform), of the box otherwise.
+    const Vec<D> L = scene.cell.defined ? state.cell.length() : scene.box.length();
     for (std::size_t i = 0; i < state.size(); ++i) {
         if (scene.boundary_grain(i)) {
             continue;

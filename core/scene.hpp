@@ -107,7 +107,8 @@ struct Scene {
     State<D> initial; // t = 0 positions, velocities, orientations, spins
     std::vector<Wall<D>> walls;
     std::vector<Body<D>> bodies; // rigid bodies of glued grains (rough walls)
-    Box<D> box;
+    Box<D> box;                  // the box, or the periodic cell at t = 0 ([cell] sets it)
+    CellDrive<D> cell;           // how a [cell] is driven (defined: every axis periodic)
 
     // Interaction and methods
     LawParameters law;

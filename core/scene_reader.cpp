@@ -137,6 +137,11 @@ Box<D> read_box(const toml::table* table, const std::string& path, std::string_v
                    std::string("must exceed lower on every axis (axis ") + axis_name(a) + ")");
         }
     }
+    if (f.has("shear_rate")) {
+        f.raw("shear_rate");
+        f.fail("shear_rate", "Lees–Edwards shear needs a periodic cell on every axis: write it in "
+                             "a [cell] table in place of [box]");
+    }
     const std::vector<bool> periodic = f.booleans("periodic", D, std::vector<bool>(D, false));
     for (int a = 0; a < D; ++a) {
         box.periodic[a] = periodic[a];
@@ -193,6 +198,69 @@ void read_wall_load(TomlFields& f, const Box<D>& box, Wall<D>& wall) {
         f.fail("velocity", "the servo sets the normal velocity of a load-controlled wall: its "
                            "normal component must be 0");
     }
+}
+
+// [cell]: a periodic cell on every axis, driven per axis (core/cell.hpp).
+template <int D>
+void read_cell(Scene<D>& scene, const toml::table* table, const std::string& path,
+               std::string_view text) {
+    TomlFields f(*table, "[cell]", path, text);
+    Box<D>& box = scene.box;
+    box.defined = true;
+    box.lower = f.vector<D>("lower");
+    box.upper = f.vector<D>("upper");
+    for (int a = 0; a < D; ++a) {
+        if (!(box.upper[a] > box.lower[a])) {
+            f.fail("upper",
+                   std::string("must exceed lower on every axis (axis ") + axis_name(a) + ")");
+        }
+        box.periodic[a] = true;
+    }
+    CellDrive<D>& cell = scene.cell;
+    cell.defined = true;
+    if (const toml::node* node = f.raw("control")) {
+        const toml::array* list = node->as_array();
+        if (list == nullptr || list->size() != static_cast<std::size_t>(D)) {
+            f.fail("control", "expected " + std::to_string(D) +
+                                  " words, one an axis: \"strain_rate\" or \"stress\"");
+        }
+        for (int a = 0; a < D; ++a) {
+            const auto word = list->get(static_cast<std::size_t>(a))->value<std::string>();
+            if (!word || (*word != "strain_rate" && *word != "stress")) {
+                f.fail("control", std::string("axis ") + axis_name(a) +
+                                      ": expected \"strain_rate\" or \"stress\"");
+            }
+            cell.control[a] = *word == "stress" ? CellControl::stress : CellControl::strain_rate;
+        }
+    }
+    cell.strain_rate = f.vector<D>("strain_rate", Vec<D>::Zero());
+    cell.stress = f.vector<D>("stress", Vec<D>::Zero());
+    cell.shear_rate = f.number("shear_rate", Range::any(), 0.0);
+    cell.stress_viscosity = f.number("stress_viscosity", Range::positive(), 0.0);
+    cell.max_strain_rate = f.number("max_strain_rate", Range::positive(), 0.0);
+    cell.initial_mean_flow = f.boolean("initial_mean_flow", false);
+    for (int a = 0; a < D; ++a) {
+        const bool stress = cell.control[a] == CellControl::stress;
+        if (stress && cell.strain_rate[a] != 0.0) {
+            f.fail("strain_rate", std::string("axis ") + axis_name(a) +
+                                      " is a stress axis (control): its rate follows the stress");
+        }
+        if (!stress && cell.stress[a] != 0.0) {
+            f.fail("stress", std::string("axis ") + axis_name(a) +
+                                 " is a strain-rate axis (control): give its stress 0");
+        }
+    }
+    if (cell.any_stress_axis() && !(cell.stress_viscosity > 0.0)) {
+        f.fail("control", "stress axes need stress_viscosity > 0 (η of ε̇ = (σ − σ*)/η)");
+    }
+    if (!cell.any_stress_axis()) {
+        for (const char* key : {"stress_viscosity", "max_strain_rate"}) {
+            if (f.has(key)) {
+                f.fail(key, "applies to stress axes: this cell has none (control)");
+            }
+        }
+    }
+    f.finish();
 }
 
 template <int D>
@@ -580,6 +648,15 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
     scene.law = read_law(sub_table(top, "law"), path, text, D);
     const toml::table* box_table = sub_table(top, "box");
     scene.box = read_box<D>(box_table, path, text);
+    if (const toml::table* cell_table = sub_table(top, "cell")) {
+        if (box_table != nullptr) {
+            throw SceneError(where(cell_table->source(), path) +
+                             "[cell] replaces [box] (a periodic cell on every axis): give one "
+                             "of them");
+        }
+        read_cell<D>(scene, cell_table, path, text);
+        box_table = cell_table;
+    }
     read_walls<D>(scene, table_array(top, "wall"), path, text);
     const toml::array* body_tables = table_array(top, "body");
     read_bodies<D>(scene, body_tables, path, text);

@@ -29,6 +29,7 @@ struct State {
     std::vector<Vec<D>> body_velocity;     // (bodies × D)
     std::vector<Vec<D>> body_force;        // (bodies × D) load of the grains on the body
     std::vector<Spin<D>> body_torque;      // (bodies) their torque about the body's centre
+    Cell<D> cell; // the box now: its faces, periodic axes, rates, Lees–Edwards offset
 
     std::size_t size() const { return position.size(); }
 

@@ -11,10 +11,17 @@
 //                                body is grain j (ascending contact index): the transposed index
 //                                a per-grain gather needs;
 //   body[c], shift[c]            the second body (grain, or n + w) and the raw periodic shift as a
-//                                code Σ (s_a + 1) 3^a; offset[code] = s ⊙ L.
+//                                code Σ (s_a + 1) 3^a; offset[code] and velocity_jump[code] are
+//                                the image's displacement and velocity in the state's cell
+//                                (core/cell.hpp), refreshed by refresh() when the cell moves.
 // Between rebuilds, positions are not wrapped, so the shifts stay valid; a method calls
-// rebuild() again when some grain or wall has moved by more than s/2 since the last one (then no
-// pair can come closer than its contact distance unseen).
+// rebuild() again when stale(): some grain or wall has moved by more than s/2 since the last
+// one, counting half the largest change of an image offset (then no pair can come closer than
+// its contact distance unseen), or the Lees–Edwards offset has wrapped (its raw shifts change).
+//
+// Wrapping in a moving cell changes a grain's velocity (core/cell.hpp, Cell::wrap): rebuild()
+// lists the grains it did so for in `velocity_changes`, for the method to apply to its own
+// velocity arrays.
 #include "core/contact_network.hpp"
 #include "core/neighbour_search.hpp"
 #include "core/scene.hpp"
@@ -40,8 +47,18 @@ class VerletList {
     void rebuild(std::vector<Vec<D>>& position, State<D>& state);
 
     // True when a grain moved by more than s/2 since the last rebuild (given the largest squared
-    // displacement), or a wall did.
+    // displacement, and counting half the largest change of an image offset), or a wall did,
+    // or the Lees–Edwards offset wrapped.
     bool stale(double max_grain_displacement2, const State<D>& state) const;
+
+    // Recomputes offset[] and velocity_jump[] from the state's cell (after the cell moved).
+    void refresh(const State<D>& state);
+
+    struct VelocityChange {
+        std::uint32_t grain;
+        Vec<D> dv;
+    };
+    std::vector<VelocityChange> velocity_changes; // of the last rebuild's wrapping
 
     double skin() const { return skin_; }
     std::uint64_t rebuilds() const { return rebuilds_; }
@@ -57,8 +74,13 @@ class VerletList {
     std::vector<std::uint32_t> body;       // (m)
     std::vector<std::uint8_t> shift;       // (m)
     std::array<Vec<D>, shift_codes> offset{};
+    std::array<Vec<D>, shift_codes> velocity_jump{};
+    bool moving_cell = false; // the velocity jumps may be nonzero
 
   private:
+    static ImageCount<D> shift_of_code(int code);
+    bool walls_moved(const State<D>& state, double half_skin2) const;
+
     const Scene<D>& scene_;
     double skin_;
     NeighbourSearch<D> search_;
@@ -66,6 +88,8 @@ class VerletList {
     std::vector<ContactKey> keys_;
     std::vector<Vec<D>> reference_;
     std::vector<Vec<D>> wall_reference_;
+    std::array<Vec<D>, shift_codes> offset_reference_{}; // offsets at the last rebuild
+    std::int64_t wraps_reference_ = 0;
     std::uint64_t rebuilds_ = 0;
 };
 

@@ -30,6 +30,10 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
     if (!(dt_ > 0.0)) {
         throw SceneError("cd: [cd] timestep is required (a fixed step > 0)");
     }
+    if (scene.cell.moving()) {
+        throw SceneError("cd: a moving [cell] (strain rates, stress axes, Lees–Edwards shear) is "
+                         "not run by cd in this build");
+    }
     if (!scene.bodies.empty() || BoundaryMotion<D>(scene).any_load_control()) {
         throw SceneError("cd: rigid bodies ([[body]]) and load-controlled walls are not run by "
                          "cd in this build");
@@ -403,7 +407,7 @@ void ContactDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) 
         const cd::Block<D> frame = cd::contact_frame<D>(n);
         out.i.push_back(keys[c].i);
         out.j.push_back(keys[c].j);
-        const ImageCount<D> s = contact_shift<D>(keys[c], state.image);
+        const ImageCount<D> s = contact_shift<D>(keys[c], state.image, state.cell.shear_wraps);
         std::array<std::int32_t, D> shift{};
         for (int a = 0; a < D; ++a) {
             shift[a] = s[a];

@@ -10,6 +10,10 @@ namespace grains {
 template <int D>
 EventDriven<D>::EventDriven(const Scene<D>& scene)
     : scene_(scene), model_(make_ed_model(scene)), engine_(scene, model_) {
+    if (scene.cell.moving()) {
+        throw SceneError("ed: a moving [cell] (strain rates, stress axes, Lees–Edwards shear) is "
+                         "not run by ed in this build");
+    }
     if (!scene.bodies.empty() || BoundaryMotion<D>(scene).any_load_control()) {
         throw SceneError("ed: rigid bodies ([[body]]) and load-controlled walls are not run by "
                          "ed in this build");

@@ -1,6 +1,16 @@
 #include "solvers/free/free_flight.hpp"
 
+#include "core/errors.hpp"
+
 namespace grains {
+
+template <int D>
+FreeFlight<D>::FreeFlight(const Scene<D>& scene) : scene_(scene), boundary_(scene) {
+    if (scene.cell.any_stress_axis()) {
+        throw SceneError("free: a [cell] stress axis follows the stress of the contacts, and free "
+                         "flight has none: use strain_rate axes");
+    }
+}
 
 template <int D>
 std::vector<std::string> FreeFlight<D>::ignored_inputs() const {
@@ -26,15 +36,22 @@ void FreeFlight<D>::advance(State<D>& state, double until) {
             // Imposed motion: constant velocity and spin, gravity does not act.
             state.position[i] += state.velocity[i] * dt;
             state.orientation[i] = rotated(state.orientation[i], state.angular_velocity[i], dt);
-            scene_.box.wrap(state.position[i], state.image[i]);
             continue;
         }
         state.position[i] += state.velocity[i] * dt + 0.5 * g * dt * dt;
         state.velocity[i] += g * dt;
         state.orientation[i] = rotated(state.orientation[i], state.angular_velocity[i], dt);
-        scene_.box.wrap(state.position[i], state.image[i]);
     }
     move_boundary(state, until);
+    // The cell at `until` (its rates are imposed: free flight refuses stress axes), then every
+    // grain into it; a free grain that crosses a face of a moving cell takes its image's velocity.
+    boundary_.advance_cell(state.cell, dt);
+    for (std::size_t i = 0; i < state.size(); ++i) {
+        const Vec<D> dv = state.cell.wrap(state.position[i], state.image[i]);
+        if (!scene_.boundary_grain(i)) {
+            state.velocity[i] += dv;
+        }
+    }
     state.time = until;
     ++steps_;
 }
@@ -83,7 +100,6 @@ void FreeFlight<D>::move_boundary(State<D>& state, double until) const {
         for (const std::uint32_t i : boundary_.grains_of(b)) {
             state.position[i] += x - before;
             state.velocity[i] = v;
-            scene_.box.wrap(state.position[i], state.image[i]);
         }
     }
 }

@@ -20,7 +20,7 @@ namespace grains {
 template <int D>
 class FreeFlight final : public Method<D> {
   public:
-    explicit FreeFlight(const Scene<D>& scene) : scene_(scene), boundary_(scene) {}
+    explicit FreeFlight(const Scene<D>& scene);
 
     std::string name() const override { return "free"; }
     std::vector<std::string> ignored_inputs() const override;

@@ -154,6 +154,7 @@ struct MdLoopArrays {
     const Wall<D>* walls;
     const Vec<D>* wall_point;
     const Vec<D>* wall_velocity; // over the step being taken
+    const Vec<D>* velocity_jump; // of a periodic image, by shift code (core/cell.hpp)
 
     MdLoopArrays(const Scene<D>& scene, const State<D>& state, MdGrains<D>& grains,
                  MdContacts<D>& contacts, VerletList<D>& list, const std::vector<Vec<D>>& wall_v)
@@ -171,7 +172,8 @@ struct MdLoopArrays {
           overlap(contacts.overlap.data()), cohesion(contacts.cohesion.data()),
           inverse_reduced_mass(contacts.inverse_reduced_mass.data()),
           dashpot_phase(contacts.dashpot_phase.data()), walls(scene.walls.data()),
-          wall_point(state.wall_point.data()), wall_velocity(wall_v.data()) {}
+          wall_point(state.wall_point.data()), wall_velocity(wall_v.data()),
+          velocity_jump(list.velocity_jump.data()) {}
 };
 
 // What a touching contact adds to its first grain i.
@@ -184,10 +186,11 @@ struct MdGrainSums {
 };
 
 // Force of touching contact c between grain i (sphere si, body bi) and body j, at unit normal
-// nrm (from i towards j) and overlap h > 0; wall_velocity is j's velocity when j is a wall.
+// nrm (from i towards j) and overlap h > 0; `motion` is j's velocity when j is a wall, and the
+// velocity jump of j's periodic image when j is a grain (zero in a cell at rest).
 template <int D, NormalLaw Law, bool Cohesive>
 inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, bool wall,
-                             const Vec<D>& nrm, double h, const Vec<D>& wall_velocity,
+                             const Vec<D>& nrm, double h, const Vec<D>& motion,
                              const MdStepContext& ctx, const MdLoopArrays<D>& a,
                              MdGrainSums<D>& sums) {
     const MdSphere<D>& si = a.sphere[i];
@@ -197,13 +200,13 @@ inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, 
     double aj = 0.0;
     if (!wall) {
         const MdBody<D>& bj = a.bodies[j];
-        vj = bj.v;
-        vj_end = bj.v_end;
+        vj = bj.v + motion;
+        vj_end = bj.v_end + motion;
         wj = bj.w;
         wj_end = bj.w_end;
         aj = a.sphere[j].radius - 0.5 * h;
     } else {
-        vj = vj_end = wall_velocity;
+        vj = vj_end = motion;
         wj = wj_end = zero_spin<D>();
     }
     const double ai = si.radius - 0.5 * h;
@@ -295,10 +298,15 @@ inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, 
     }
     const bool i_free = a.inverse_mass[i] > 0.0;
     const bool j_free = !wall && a.inverse_mass[j] > 0.0;
+    // The image of a moving cell moves at v_j + jump: between free grains the cell does the
+    // work −f·jump; with a boundary body, the body's image is what moves (docs/theory/
+    // boundaries.md, "Energy").
     if (!j_free && i_free) {
         sums.boundary_work -= f.dot(vcj) * ctx.elapsed;
     } else if (j_free && !i_free) {
-        sums.boundary_work += f.dot(vci) * ctx.elapsed;
+        sums.boundary_work += f.dot(vci - motion) * ctx.elapsed;
+    } else if (j_free && i_free && !wall) {
+        sums.boundary_work -= f.dot(motion) * ctx.elapsed;
     }
 }
 
@@ -328,7 +336,7 @@ template <int D, NormalLaw Law, bool Cohesive>
             }
             const double dist = std::sqrt(l2);
             touching_contact<D, Law, Cohesive>(c, i, j, false, l / dist, reach - dist,
-                                               Vec<D>::Zero(), ctx, a, sums);
+                                               a.velocity_jump[a.shift[c]], ctx, a, sums);
         } else {
             const Wall<D>& wl = a.walls[j - a.n];
             const double h = si.radius - (si.x - a.wall_point[j - a.n]).dot(wl.normal);

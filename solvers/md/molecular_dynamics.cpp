@@ -154,6 +154,10 @@ void MolecularDynamics<D>::finish_step(State<D>& state, double time) {
         }
         state.body_velocity[b] = body_v_[b];
     }
+    if (list_.moving_cell) {
+        boundary_.advance_cell(state.cell, timestep_);
+        list_.refresh(state);
+    }
     if (list_.stale(max_displacement2_, state)) {
         rebuild(state);
     }
@@ -238,6 +242,10 @@ void MolecularDynamics<D>::update(State<D>& state) {
     const double kick = previous_half_ + 0.5 * timestep_;
     previous_half_ = 0.5 * timestep_;
     move_boundary(state, kick);
+    if (scene_.cell.any_stress_axis()) {
+        state.cell.measured_stress = cell_normal_stress(state);
+        state.cell.strain_rate = boundary_.cell_rates(state.cell.measured_stress);
+    }
     const std::size_t n = grains_.body.size();
     double max2 = 0.0;
     std::size_t bad = n;
@@ -403,6 +411,34 @@ void MolecularDynamics<D>::synchronise_boundary(State<D>& state) {
 }
 
 template <int D>
+Vec<D> MolecularDynamics<D>::cell_normal_stress(const State<D>& state) const {
+    // σ_aa = (1/V) [Σ_c f_a ℓ_a + Σ_i m δv_a²] (compression positive): contact forces of the
+    // last evaluation with their branch vectors, and the free grains' velocities relative to the
+    // cell's mean flow (end-of-step estimates, synchronous with the forces).
+    const std::size_t n = grains_.body.size();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const std::span<const ContactStatus> status = list_.network().status();
+    const std::span<const Vec<D>> f = list_.network().force();
+    Vec<D> sum = Vec<D>::Zero();
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+        if (status[c] == ContactStatus::open || keys[c].j >= n) {
+            continue;
+        }
+        const Vec<D> l = grains_.sphere[keys[c].j].x + list_.offset[list_.shift[c]] -
+                         grains_.sphere[keys[c].i].x;
+        sum += f[c].cwiseProduct(l);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        if (grains_.inverse_mass[i] > 0.0) {
+            const Vec<D> dv =
+                grains_.body[i].v_end - state.cell.affine_velocity(grains_.sphere[i].x);
+            sum += scene_.grains.mass[i] * dv.cwiseProduct(dv);
+        }
+    }
+    return sum / state.cell.length().prod();
+}
+
+template <int D>
 double MolecularDynamics<D>::contact_stiffness(std::uint32_t c) const {
     if (model_.law == NormalLaw::linear) {
         return model_.kn;
@@ -507,6 +543,13 @@ void MolecularDynamics<D>::rebuild(State<D>& state) {
     list_.rebuild(positions_, state);
     for (std::size_t i = 0; i < n; ++i) {
         grains_.sphere[i].x = positions_[i];
+    }
+    // A grain wrapped across a face of a moving cell became its image: its velocity jumped.
+    for (const auto& change : list_.velocity_changes) {
+        if (grains_.inverse_mass[change.grain] > 0.0) {
+            grains_.body[change.grain].v += change.dv;
+            grains_.body[change.grain].v_end += change.dv;
+        }
     }
     list_.network().carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
     list_.network().carry(contacts_.torque_j, zero_spin<D>());
@@ -694,7 +737,7 @@ void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out
         const ContactKey& key = keys[c];
         out.i.push_back(key.i);
         out.j.push_back(key.j);
-        const ImageCount<D> s = contact_shift<D>(key, state.image);
+        const ImageCount<D> s = contact_shift<D>(key, state.image, state.cell.shear_wraps);
         std::array<std::int32_t, D> shift{};
         for (int a = 0; a < D; ++a) {
             shift[a] = s[a];
