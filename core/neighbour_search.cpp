@@ -78,6 +78,38 @@ inline int neighbour_runs(std::uint32_t k, std::uint32_t m, bool periodic, CellR
     return count;
 }
 
+// The runs of cells along axis 0 that a row across the y boundary, displaced along x by s_1 Δ
+// (Lees–Edwards), brings next to cell k of a periodic axis of m cells; delta = s_1 Δ / h. A grain j
+// whose image x_j + s_0 L_0 + s_1 Δ lies within c of cell k has the unwrapped cell coordinate
+// u = (x_j + s_0 L_0 − origin) / h in (k − delta − c/h, k + 1 − delta + c/h), and c/h < 1: u lies
+// in the four cells f − 1 … f + 2, f = floor(k − delta). The slack c/h ≤ 1/(1 + 10⁻⁶) absorbs an
+// f off by one when rounding moves k − delta across an integer. Unwrapped cell u is cell u − s_0 m
+// under the shift s_0 = floor(u / m): the four are four distinct images, even when m < 4. Those
+// with |s_0| > 1 are dropped: with |Δ| ≤ L_0/2 and positions in [lower, upper), |ℓ_0| > 2 L_0 − L_0
+// − L_0/2 > c. The four cells make at most four runs (three in fact: m = 1 drops one, m ≥ 2 splits
+// twice).
+inline int sheared_neighbour_runs(std::uint32_t k, std::uint32_t m, double delta,
+                                  CellRun (&runs)[4]) {
+    const auto f = static_cast<std::int64_t>(std::floor(static_cast<double>(k) - delta));
+    const auto cells = static_cast<std::int64_t>(m);
+    int count = 0;
+    for (std::int64_t u = f - 1; u <= f + 2; ++u) {
+        // floor(u / m) for either sign of u.
+        const std::int64_t shift = u >= 0 ? u / cells : -((cells - 1 - u) / cells);
+        if (shift < -1 || shift > 1) {
+            continue;
+        }
+        const auto cell = static_cast<std::uint32_t>(u - shift * cells);
+        const auto s = static_cast<std::int8_t>(shift);
+        if (count > 0 && runs[count - 1].shift == s && runs[count - 1].last + 1 == cell) {
+            runs[count - 1].last = cell;
+        } else {
+            runs[count++] = CellRun{cell, cell, s};
+        }
+    }
+    return count;
+}
+
 // Insertion sort of one grain's list by (j, shift): lists are short (a dozen in a dense 3D
 // packing) and keys unique, so the result is the same whatever the order the cells gave.
 inline void sort_by_j(CandidatePair* first, CandidatePair* last) {
@@ -111,7 +143,8 @@ std::size_t bytes(const std::vector<T>& v) {
 template <int D>
 typename NeighbourSearch<D>::InputSummary
 NeighbourSearch<D>::check_inputs(const Box<D>& box, std::span<const Vec<D>> position,
-                                 std::span<const double> diameter, double margin) {
+                                 std::span<const double> diameter, double margin,
+                                 double shear_offset) {
     if (position.size() != diameter.size()) {
         fail(std::to_string(position.size()) + " positions but " + std::to_string(diameter.size()) +
              " diameters");
@@ -126,6 +159,14 @@ NeighbourSearch<D>::check_inputs(const Box<D>& box, std::span<const Vec<D>> posi
     if (!box.defined && box.any_periodic()) {
         fail("box not defined but an axis is marked periodic");
     }
+    if (shear_offset != 0.0) {
+        for (int a = 0; a < 2; ++a) {
+            if (!(box.defined && box.periodic[a])) {
+                fail("shear offset = " + number(shear_offset) + " but axis " + std::to_string(a) +
+                     " is not periodic; Lees-Edwards images need periodic axes 0 and 1");
+            }
+        }
+    }
     if (box.defined) {
         for (int a = 0; a < D; ++a) {
             if (!(std::isfinite(box.lower[a]) && std::isfinite(box.upper[a]) &&
@@ -133,6 +174,11 @@ NeighbourSearch<D>::check_inputs(const Box<D>& box, std::span<const Vec<D>> posi
                 fail("axis " + std::to_string(a) + ": box [" + number(box.lower[a]) + ", " +
                      number(box.upper[a]) + "] is not a finite interval");
             }
+        }
+        const double half = 0.5 * (box.upper[0] - box.lower[0]);
+        if (!(std::abs(shear_offset) <= half)) {
+            fail("shear offset = " + number(shear_offset) + " outside [-L_0/2, L_0/2] = [" +
+                 number(-half) + ", " + number(half) + "]; wrap it first (wrap_shear_offset)");
         }
     }
     // One parallel pass gathers d_max and the grains' extent and flags bad input; only when
@@ -355,7 +401,7 @@ void NeighbourSearch<D>::sort_into_cells(std::span<const Vec<D>> position,
 }
 
 template <int D>
-void NeighbourSearch<D>::find_pairs(double margin) {
+void NeighbourSearch<D>::find_pairs(double margin, double shear_offset) {
     const Grid& g = grid_;
     const std::size_t n = sorted_.size();
     const std::size_t max_threads = static_cast<std::size_t>(omp_get_max_threads());
@@ -394,7 +440,10 @@ void NeighbourSearch<D>::find_pairs(double margin) {
             std::array<std::int8_t, 3> shift;
             std::array<double, D> offset;
         };
-        Segment segments[D == 2 ? 9 : 27];
+        // Up to 3 rows along axis 1, times 3 along axis 2, of up to 4 runs along axis 0 (rows
+        // across the y boundary under a shear offset; 3 runs otherwise).
+        Segment segments[D == 2 ? 12 : 36];
+        const bool sheared = shear_offset != 0.0;
 
         for (std::size_t c = cell_begin; c < cell_end; ++c) {
             if (cell_start_[c] == cell_start_[c + 1]) {
@@ -412,15 +461,35 @@ void NeighbourSearch<D>::find_pairs(double margin) {
             for (int a = 0; a < D; ++a) {
                 run_count[a] = neighbour_runs(k[a], g.cells[a], g.periodic[a], runs[a]);
             }
+            // Rows across the y boundary (s_1 = −1, +1), displaced along x by s_1 Δ: only the
+            // first and last rows of cells along y have them.
+            CellRun sheared_runs[2][4];
+            int sheared_count[2] = {0, 0};
+            if (sheared && (k[1] == 0 || k[1] + 1 == g.cells[1])) {
+                for (int side = 0; side < 2; ++side) {
+                    const double s1 = side == 0 ? -1.0 : 1.0;
+                    sheared_count[side] = sheared_neighbour_runs(
+                        k[0], g.cells[0], s1 * shear_offset * g.inverse_size[0],
+                        sheared_runs[side]);
+                }
+            }
             int segment_count = 0;
             std::size_t candidates = 0;
             // Along axis 0 the cells of a run are contiguous in slot order: one segment each.
             const auto add_row = [&](std::size_t row, std::array<std::int8_t, 3> s,
                                      std::array<double, D> offset) {
-                for (int r = 0; r < run_count[0]; ++r) {
-                    const CellRun& run = runs[0][r];
+                const bool across = sheared && s[1] != 0;
+                const CellRun* row_runs = across ? sheared_runs[(s[1] + 1) / 2] : runs[0];
+                const int row_run_count = across ? sheared_count[(s[1] + 1) / 2] : run_count[0];
+                for (int r = 0; r < row_run_count; ++r) {
+                    const CellRun& run = row_runs[r];
                     s[0] = run.shift;
+                    // s_0 L_0 + s_1 Δ, the contract's order; with s_1 = 0 or Δ = 0 the second
+                    // term is a signed zero and the sum is s_0 L_0 exactly.
                     offset[0] = static_cast<double>(run.shift) * g.period[0];
+                    if (across) {
+                        offset[0] = offset[0] + static_cast<double>(s[1]) * shear_offset;
+                    }
                     Segment& seg = segments[segment_count++];
                     seg.begin = cell_start_[row + run.first];
                     seg.end = cell_start_[row + run.last + 1];
@@ -538,8 +607,9 @@ void NeighbourSearch<D>::find_pairs(double margin) {
 
 template <int D>
 void NeighbourSearch<D>::rebuild(const Box<D>& box, std::span<const Vec<D>> position,
-                                 std::span<const double> diameter, double margin) {
-    const InputSummary summary = check_inputs(box, position, diameter, margin);
+                                 std::span<const double> diameter, double margin,
+                                 double shear_offset) {
+    const InputSummary summary = check_inputs(box, position, diameter, margin, shear_offset);
     const double cutoff = summary.d_max + margin;
     statistics_ = NeighbourSearchStatistics{.rebuilds = statistics_.rebuilds + 1, .cutoff = cutoff};
     if (position.size() < 2 || cutoff == 0.0) {
@@ -549,7 +619,7 @@ void NeighbourSearch<D>::rebuild(const Box<D>& box, std::span<const Vec<D>> posi
     }
     set_up_grid(box, summary, position.size(), cutoff);
     sort_into_cells(position, diameter);
-    find_pairs(margin);
+    find_pairs(margin, shear_offset);
 }
 
 template <int D>

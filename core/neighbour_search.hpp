@@ -3,14 +3,17 @@
 // for polydisperse disks (D = 2) and spheres (D = 3) in a box with periodic axes.
 //
 // Contract. For grains i < j, diameters d_i, d_j and an image shift s ∈ {−1, 0, 1}^D, nonzero
-// only on periodic axes (core/boundary.hpp), the branch vector and the test are
-//     ℓ_a = (x_j,a + s_a L_a) − x_i,a                 (L_a = upper_a − lower_a)
+// only on periodic axes (core/boundary.hpp), and the Lees–Edwards shear offset Δ (0 without
+// shear; core/lees_edwards.hpp), the branch vector and the test are
+//     ℓ_0 = (x_j,0 + (s_0 L_0 + s_1 Δ)) − x_i,0       (L_a = upper_a − lower_a)
+//     ℓ_a = (x_j,a + s_a L_a) − x_i,a                 (a ≥ 1)
 //     ℓ_0² + ℓ_1² [+ ℓ_2²]  <  ((d_i / 2 + d_j / 2) + margin)²
-// evaluated in that order of operations (sums left to right), so that a caller can reproduce
-// every decision bitwise. Every pair (i, j, s) that passes is listed once, and only those; the
-// list is sorted by (i, j, s): grouped by i ascending, the order in which the contact network
-// merges a new list with the previous one. Grain–wall candidates are listed likewise, sorted by
-// (grain, wall).
+// evaluated in that order of operations (sums left to right, s_a L_a and s_1 Δ as products of
+// doubles, exact since s_a ∈ {−1, 0, 1}), so that a caller can reproduce every decision bitwise.
+// With Δ = 0 the term s_1 Δ is a signed zero and ℓ_0 = (x_j,0 + s_0 L_0) − x_i,0 exactly. Every
+// pair (i, j, s) that passes is listed once, and only those; the list is sorted by (i, j, s):
+// grouped by i ascending, the order in which the contact network merges a new list with the
+// previous one. Grain–wall candidates are listed likewise, sorted by (grain, wall).
 //
 // Algorithm (O(n) per rebuild; docs/neighbour-search.md has the measurements behind it):
 //   1. Grid. Cutoff c = d_max + margin; cells of size h_a ≥ c (1 + 10⁻⁶) on every axis, so that
@@ -26,9 +29,12 @@
 //   3. Scan in cell order. For each non-empty cell, the 3^D cells around it are gathered once as
 //      runs of slots, each with the shift that brings it next to the cell (with one or two
 //      cells on a periodic axis, offsets −1 and +1 reach the same cell under different shifts:
-//      every image is examined, the test keeps the right one). Each grain i of the cell tests
-//      every grain of these runs, keeps j > i that pass (branch-free compaction), and sorts its
-//      short list by (j, s). Cell order, not index order, so that neighbouring cells stay in
+//      every image is examined, the test keeps the right one). Under a shear offset the rows
+//      across the y boundary (s_1 ≠ 0) are displaced by s_1 Δ along x: for the cells of the first
+//      and last rows along y, those rows contribute the four cells along x that the displaced
+//      row overlaps, each with its own s_0 (docs/neighbour-search.md). Each grain i of the cell
+//      tests every grain of these runs, keeps j > i that pass (branch-free compaction), and sorts
+//      its short list by (j, s). Cell order, not index order, so that neighbouring cells stay in
 //      cache whatever the numbering of the grains.
 //   4. Placement. An exclusive scan of the per-grain counts in index order gives each grain's
 //      place in the list; the lists are copied there.
@@ -40,7 +46,9 @@
 // finite, and in [lower, upper) on periodic axes (State keeps them wrapped); diameters finite
 // and ≥ 0; margin finite and ≥ 0; one diameter per position; on every periodic axis
 // L_a > 2 (d_max + margin), so that a grain never meets two images of the same grain nor its own
-// image, which makes (i, j) unique in the list and s ∈ {−1, 0, 1}^D sufficient.
+// image, which makes (i, j) unique in the list and s ∈ {−1, 0, 1}^D sufficient. A nonzero shear
+// offset needs axes 0 and 1 periodic and |Δ| ≤ L_0 / 2 (then s ∈ {−1, 0, 1}^D still suffices: an
+// image with |s_0| ≥ 2 is more than L_0 / 2 away along x).
 //
 // Buffers are kept across rebuilds: after the first rebuild of a given configuration, a rebuild
 // of the same size allocates nothing.
@@ -58,7 +66,8 @@
 namespace grains {
 
 // A pair of grains i < j that may touch, with the periodic image s of j seen from i:
-// ℓ = x_j + s ⊙ L − x_i. Components of shift past D are zero.
+// ℓ = x_j + s ⊙ L + s_1 Δ e_0 − x_i (Δ the shear offset of the rebuild, 0 without shear).
+// Components of shift past D are zero.
 struct CandidatePair {
     std::uint32_t i = 0;
     std::uint32_t j = 0;
@@ -100,11 +109,14 @@ class NeighbourSearch {
     // (memory, prefix sums) for distance tests (docs/neighbour-search.md gives the measurement).
     static constexpr std::size_t max_cells_per_grain = 4;
 
-    // Lists every pair (i < j, s) with |x_j + s ⊙ L − x_i| < (d_i + d_j)/2 + margin (the exact
-    // test is in the header comment), sorted by (i, j, s). Throws std::invalid_argument when a
-    // precondition fails, before anything is changed: the previous list stays.
+    // Lists every pair (i < j, s) with |x_j + s ⊙ L + s_1 Δ e_0 − x_i| < (d_i + d_j)/2 + margin
+    // (the exact test is in the header comment), sorted by (i, j, s). shear_offset is the
+    // Lees–Edwards offset Δ (length) of the images across the y boundary; 0 (the default) is a
+    // plain periodic box, and gives the list of a search without shear bitwise. Throws
+    // std::invalid_argument when a precondition fails, before anything is changed: the previous
+    // list stays.
     void rebuild(const Box<D>& box, std::span<const Vec<D>> position,
-                 std::span<const double> diameter, double margin);
+                 std::span<const double> diameter, double margin, double shear_offset = 0.0);
     std::span<const CandidatePair> pairs() const { return pairs_; }
 
     // Lists every (grain, wall) with (x − p_w) · n_w < d / 2 + margin, sorted by (grain, wall);
@@ -153,11 +165,11 @@ class NeighbourSearch {
     }
 
     InputSummary check_inputs(const Box<D>& box, std::span<const Vec<D>> position,
-                              std::span<const double> diameter, double margin);
+                              std::span<const double> diameter, double margin, double shear_offset);
     void set_up_grid(const Box<D>& box, const InputSummary& summary, std::size_t grains,
                      double cutoff);
     void sort_into_cells(std::span<const Vec<D>> position, std::span<const double> diameter);
-    void find_pairs(double margin);
+    void find_pairs(double margin, double shear_offset);
 
     Grid grid_;
     std::vector<std::uint32_t> cell_of_;    // (n) linear cell index of each grain
