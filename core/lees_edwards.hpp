@@ -47,6 +47,16 @@ inline double wrap_shear_offset(double offset, double length_0) {
     return wrapped;
 }
 
+// s ⊙ L + s_1 Δ e_0, the offset of the image of grain j under the shift s (branch vector
+// ℓ = x_j + offset − x_i), its axis-0 component summed as s_0 L_0 + s_1 Δ: the order of the
+// neighbour search's contract (core/neighbour_search.hpp), so that ℓ is the vector it tested.
+template <int D, class Shift>
+Vec<D> lees_edwards_offset(const Box<D>& box, const Shift& s, double shear_offset) {
+    Vec<D> o = box.offset(s);
+    o[0] = o[0] + static_cast<double>(s[1]) * shear_offset;
+    return o;
+}
+
 // Wraps x into [lower, upper) on the periodic axes of a Lees–Edwards box (axes 0 and 1 periodic,
 // else std::invalid_argument), with the velocity jump and shift across the y faces of the header
 // comment: shear_offset = Δ (length), velocity_jump = u = γ̇ L_1 (length / time). n counts the

@@ -983,6 +983,15 @@ TEST_CASE("neighbour search with a shear offset matches brute force on two threa
     CHECK(first_difference(search3.pairs(), brute_force_sheared_pairs(c3, offset3, near, far)) ==
           "");
     CHECK(far == 0);
+    // lees_edwards_offset gives a caller the branch vector the search tested, bitwise.
+    std::size_t reproduced = 0;
+    for (const CandidatePair& p : search3.pairs()) {
+        const Vec<3> l =
+            (c3.position[p.j] + lees_edwards_offset(c3.box, p.shift, offset3)) - c3.position[p.i];
+        const double reach = (0.5 * c3.diameter[p.i] + 0.5 * c3.diameter[p.j]) + c3.margin;
+        reproduced += ((l[0] * l[0] + l[1] * l[1]) + l[2] * l[2]) < reach * reach ? 1 : 0;
+    }
+    CHECK(reproduced == search3.pairs().size());
 }
 
 TEST_CASE("neighbour search shear offset preconditions",
