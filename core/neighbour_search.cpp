@@ -85,9 +85,8 @@ inline int neighbour_runs(std::uint32_t k, std::uint32_t m, bool periodic, CellR
 // in the four cells f − 1 … f + 2, f = floor(k − delta). The slack c/h ≤ 1/(1 + 10⁻⁶) absorbs an
 // f off by one when rounding moves k − delta across an integer. Unwrapped cell u is cell u − s_0 m
 // under the shift s_0 = floor(u / m): the four are four distinct images, even when m < 4. Those
-// with |s_0| > 1 are dropped: with |Δ| ≤ L_0/2 and positions in [lower, upper), |ℓ_0| > 2 L_0 − L_0
-// − L_0/2 > c. The four cells make at most four runs (three in fact: m = 1 drops one, m ≥ 2 splits
-// twice).
+// with |s_0| > 1 are dropped: with |Δ| ≤ L_0/2 and positions in [lower, upper), such an image has
+// |ℓ_0| > 2 L_0 − L_0 − L_0/2 = L_0/2 > c. The four cells make at most four runs.
 inline int sheared_neighbour_runs(std::uint32_t k, std::uint32_t m, double delta,
                                   CellRun (&runs)[4]) {
     const auto f = static_cast<std::int64_t>(std::floor(static_cast<double>(k) - delta));
