@@ -172,7 +172,7 @@ TEST_CASE("Lees-Edwards wrap never loses a grain in a million crossings", "[core
     CHECK(faces > 1000000);
 }
 
-TEST_CASE("shear offset wrapped into [-L/2, L/2)", "[core][lees_edwards]") {
+TEST_CASE("shear offset wrapped to -L/2 <= offset < L/2", "[core][lees_edwards]") {
     CHECK(wrap_shear_offset(0.0, 4.0) == 0.0);
     CHECK(wrap_shear_offset(-2.0, 4.0) == -2.0);
     CHECK(wrap_shear_offset(2.0, 4.0) == -2.0);
