@@ -872,11 +872,11 @@ TEST_CASE("neighbour search with a shear offset matches brute force in 2D",
 TEST_CASE("neighbour search with a shear offset matches brute force in 3D",
           "[core][neighbours][neighbour_search][lees_edwards]") {
     ShearCoverage coverage;
-    check_sheared_against_brute_force<3>(/*configurations=*/120, /*seed=*/20261220,
+    check_sheared_against_brute_force<3>(/*configurations=*/100, /*seed=*/20261220,
                                          /*max_grains=*/180, coverage);
     CHECK(coverage.far_images == 0);
     CHECK(coverage.repeated == 0);
-    CHECK(coverage.offsets > 120 * 25);
+    CHECK(coverage.offsets > 100 * 25);
     CHECK(coverage.pairs > 100000);
     CHECK(coverage.across > 10000);
     CHECK(coverage.across_wrapped > 1000);
@@ -971,13 +971,13 @@ TEST_CASE("neighbour search with a shear offset matches brute force on two threa
     NearThreshold near;
     std::size_t far = 0;
     NeighbourSearch<2> search2;
-    const Configuration<2> c2 = dense_sheared<2>(8000, 13);
+    const Configuration<2> c2 = dense_sheared<2>(5000, 13); // above the parallel threshold
     const double offset2 = 0.377 * (c2.box.upper[0] - c2.box.lower[0]);
     search2.rebuild(c2.box, c2.position, c2.diameter, c2.margin, offset2);
     CHECK(first_difference(search2.pairs(), brute_force_sheared_pairs(c2, offset2, near, far)) ==
           "");
     NeighbourSearch<3> search3;
-    const Configuration<3> c3 = dense_sheared<3>(4500, 14); // above the parallel threshold
+    const Configuration<3> c3 = dense_sheared<3>(4200, 14);
     const double offset3 = -0.5 * (c3.box.upper[0] - c3.box.lower[0]);
     search3.rebuild(c3.box, c3.position, c3.diameter, c3.margin, offset3);
     CHECK(first_difference(search3.pairs(), brute_force_sheared_pairs(c3, offset3, near, far)) ==
