@@ -4,7 +4,7 @@
 //
 // Contract. For grains i < j, diameters d_i, d_j and an image shift s ∈ {−1, 0, 1}^D, nonzero
 // only on periodic axes (core/boundary.hpp), and the Lees–Edwards shear offset Δ (0 without
-// shear; core/lees_edwards.hpp), the branch vector and the test are
+// shear; core/cell.hpp), the branch vector and the test are
 //     ℓ_0 = (x_j,0 + (s_0 L_0 + s_1 Δ)) − x_i,0       (L_a = upper_a − lower_a)
 //     ℓ_a = (x_j,a + s_a L_a) − x_i,a                 (a ≥ 1)
 //     ℓ_0² + ℓ_1² [+ ℓ_2²]  <  ((d_i / 2 + d_j / 2) + margin)²

@@ -55,7 +55,8 @@ void VerletList<D>::rebuild(std::vector<Vec<D>>& position, State<D>& state) {
     Box<D> box = scene_.box;
     box.lower = state.cell.lower;
     box.upper = state.cell.upper;
-    search_.rebuild(box, position, scene_.grains.diameter, skin_);
+    search_.rebuild(box, position, scene_.grains.diameter, skin_,
+                    state.cell.sheared() ? state.cell.shear_offset : 0.0);
     search_.find_wall_candidates(scene_.walls, state.wall_point, position, scene_.grains.diameter,
                                  skin_);
     const Scene<D>& scene = scene_;

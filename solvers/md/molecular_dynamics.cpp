@@ -544,11 +544,17 @@ void MolecularDynamics<D>::rebuild(State<D>& state) {
     for (std::size_t i = 0; i < n; ++i) {
         grains_.sphere[i].x = positions_[i];
     }
-    // A grain wrapped across a face of a moving cell became its image: its velocity jumped.
+    // A grain wrapped across a face of a moving cell became its image: its velocity jumped,
+    // and the kinetic energy it gained or lost, m (v·δv + |δv|²/2) at the step's end, is work of
+    // the cell.
     for (const auto& change : list_.velocity_changes) {
-        if (grains_.inverse_mass[change.grain] > 0.0) {
-            grains_.body[change.grain].v += change.dv;
-            grains_.body[change.grain].v_end += change.dv;
+        const std::uint32_t i = change.grain;
+        if (grains_.inverse_mass[i] > 0.0) {
+            MdBody<D>& b = grains_.body[i];
+            grains_.boundary_work[i] +=
+                scene_.grains.mass[i] * (b.v_end.dot(change.dv) + 0.5 * change.dv.squaredNorm());
+            b.v += change.dv;
+            b.v_end += change.dv;
         }
     }
     list_.network().carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));

@@ -6,7 +6,7 @@
 // Lees–Edwards shear offset, swept over [−L_0/2, L_0/2] for each configuration.
 #include "core/neighbour_search.hpp"
 
-#include "core/lees_edwards.hpp"
+#include "core/cell.hpp"
 
 #include <catch2/catch.hpp>
 #include <omp.h>
@@ -754,6 +754,19 @@ std::vector<double> shear_offsets(std::mt19937_64& rng, const Configuration<D>& 
     return offsets;
 }
 
+// The cell of a box sheared by Δ (at rest otherwise): its wrap and offsets are the ones md and
+// cd use (core/cell.hpp).
+template <int D>
+Cell<D> sheared_cell(const Box<D>& box, double shear_offset) {
+    Cell<D> cell;
+    cell.lower = box.lower;
+    cell.upper = box.upper;
+    cell.periodic = box.periodic;
+    cell.shear_offset = shear_offset;
+    cell.shear_rate = 1.0; // any nonzero rate: the wrap shifts by Δ only when sheared
+    return cell;
+}
+
 // Grains placed at the threshold distance, to an ulp, from the sheared image of an earlier grain
 // near a y face: the decisions a displaced stencil that lost a cell would get wrong.
 template <int D>
@@ -778,8 +791,7 @@ void place_at_threshold_across(std::mt19937_64& rng, Configuration<D>& c, double
         u[1] = (top ? 1.0 : -1.0) * std::abs(u[1]);
         const double delta = uniform(rng, -4.0, 4.0) * 1e-16;
         c.position[i] = c.position[p] + (cutoff * (1.0 + delta)) * u;
-        wrap_lees_edwards(c.box, c.position[i], velocity, image, shear_offset,
-                          /*velocity_jump=*/0.0);
+        velocity += sheared_cell(c.box, shear_offset).wrap(c.position[i], image);
     }
 }
 
@@ -987,7 +999,7 @@ TEST_CASE("neighbour search with a shear offset matches brute force on two threa
     std::size_t reproduced = 0;
     for (const CandidatePair& p : search3.pairs()) {
         const Vec<3> l =
-            (c3.position[p.j] + lees_edwards_offset(c3.box, p.shift, offset3)) - c3.position[p.i];
+            (c3.position[p.j] + sheared_cell(c3.box, offset3).offset(p.shift)) - c3.position[p.i];
         const double reach = (0.5 * c3.diameter[p.i] + 0.5 * c3.diameter[p.j]) + c3.margin;
         reproduced += ((l[0] * l[0] + l[1] * l[1]) + l[2] * l[2]) < reach * reach ? 1 : 0;
     }

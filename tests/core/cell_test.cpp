@@ -1,7 +1,10 @@
-// Lees–Edwards wrap (core/lees_edwards.hpp): a grain crossing the y faces is shifted by ∓Δ along
-// x and its velocity jumps by ∓u, and a million crossings from random positions, faces and
-// rounding cases included, never leave a grain outside the box.
-#include "core/lees_edwards.hpp"
+// The periodic cell (core/cell.hpp): the Lees–Edwards wrap — a grain crossing the y faces is
+// shifted by ∓Δ along x and its velocity jumps by ∓u, and a million crossings from random
+// positions, faces and rounding cases included, never leave a grain outside the cell —, the
+// velocity change of a crossing in a deforming cell, and the advance of the cell.
+#include "core/boundary.hpp"
+#include "core/boundary_motion.hpp"
+#include "core/errors.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -26,6 +29,21 @@ Box<D> sheared_box(const Vec<D>& lower, const Vec<D>& upper, bool periodic_2) {
     return box;
 }
 
+// Cell::wrap with offset Δ, velocity jump u = γ̇ L_1 and w wraps of Δ; the velocity change goes
+// into v.
+template <int D>
+void le_wrap(const Box<D>& box, Vec<D>& x, Vec<D>& v, ImageCount<D>& n, double delta, double jump,
+             std::int64_t wraps = 0) {
+    Cell<D> cell;
+    cell.lower = box.lower;
+    cell.upper = box.upper;
+    cell.periodic = box.periodic;
+    cell.shear_offset = delta;
+    cell.shear_rate = jump / (box.upper[1] - box.lower[1]);
+    cell.shear_wraps = wraps;
+    v += cell.wrap(x, n);
+}
+
 double draw(std::mt19937_64& rng, double a, double b) {
     return std::uniform_real_distribution<double>(a, b)(rng);
 }
@@ -42,7 +60,7 @@ TEST_CASE("Lees-Edwards wrap shifts a crossing grain by the offset and its veloc
     // Upward through the top face: re-enters at the bottom, x − Δ, v_0 − u.
     Vec<2> x(4.0, 6.125);
     Vec<2> v(0.5, 2.0);
-    wrap_lees_edwards(box, x, v, n, delta, jump);
+    le_wrap(box, x, v, n, delta, jump);
     CHECK(x[0] == Approx(4.0 - delta).margin(1e-14));
     CHECK(x[1] == Approx(1.125).margin(1e-14));
     CHECK(v[0] == Approx(0.5 - jump).margin(1e-15));
@@ -52,7 +70,7 @@ TEST_CASE("Lees-Edwards wrap shifts a crossing grain by the offset and its veloc
     // The same, shifted out through the lower x face: wrapped by +L_0, n_0 = −1.
     x = Vec<2>(1.0, 6.125);
     n.setZero();
-    wrap_lees_edwards(box, x, v, n, delta, jump);
+    le_wrap(box, x, v, n, delta, jump);
     CHECK(x[0] == Approx(1.0 - delta + 10.0).margin(1e-14));
     CHECK(n == ImageCount<2>(-1, 1));
 
@@ -60,7 +78,7 @@ TEST_CASE("Lees-Edwards wrap shifts a crossing grain by the offset and its veloc
     x = Vec<2>(7.0, 0.5);
     v = Vec<2>(0.5, -2.0);
     n.setZero();
-    wrap_lees_edwards(box, x, v, n, delta, jump);
+    le_wrap(box, x, v, n, delta, jump);
     CHECK(x[0] == Approx(7.0 + delta - 10.0).margin(1e-14));
     CHECK(x[1] == Approx(5.5).margin(1e-14));
     CHECK(v[0] == Approx(0.5 + jump).margin(1e-15));
@@ -70,7 +88,7 @@ TEST_CASE("Lees-Edwards wrap shifts a crossing grain by the offset and its veloc
     x = Vec<2>(0.0, 1.0 + 3.0 * 5.0 + 0.5);
     v = Vec<2>(0.0, 0.0);
     n.setZero();
-    wrap_lees_edwards(box, x, v, n, delta, jump);
+    le_wrap(box, x, v, n, delta, jump);
     CHECK(x[0] == Approx(0.0 - 3.0 * delta + 10.0).margin(1e-13));
     CHECK(x[1] == Approx(1.5).margin(1e-14));
     CHECK(v[0] == Approx(-3.0 * jump).margin(1e-15));
@@ -80,21 +98,18 @@ TEST_CASE("Lees-Edwards wrap shifts a crossing grain by the offset and its veloc
     x = Vec<2>(3.0, 3.0);
     v = Vec<2>(1.0, 1.0);
     n.setZero();
-    wrap_lees_edwards(box, x, v, n, delta, jump);
+    le_wrap(box, x, v, n, delta, jump);
     CHECK(x == Vec<2>(3.0, 3.0));
     CHECK(v == Vec<2>(1.0, 1.0));
     CHECK(n == ImageCount<2>(0, 0));
 
-    // A non-finite coordinate is left alone; the box must be periodic on axes 0 and 1.
+    // A non-finite coordinate is left alone; a diverged one is a run failure.
     x = Vec<2>(3.0, std::nan(""));
-    wrap_lees_edwards(box, x, v, n, delta, jump);
+    le_wrap(box, x, v, n, delta, jump);
     CHECK(x[0] == 3.0);
     CHECK(v[0] == 1.0);
-    Box<2> walled = box;
-    walled.periodic[1] = false;
-    CHECK_THROWS_AS(wrap_lees_edwards(walled, x, v, n, delta, jump), std::invalid_argument);
     x = Vec<2>(0.0, 1e300);
-    CHECK_THROWS_AS(wrap_lees_edwards(box, x, v, n, delta, jump), RunFailure);
+    CHECK_THROWS_AS(le_wrap(box, x, v, n, delta, jump), RunFailure);
 }
 
 TEST_CASE("Lees-Edwards wrap keeps the sheared image of a crossing grain in place",
@@ -112,7 +127,7 @@ TEST_CASE("Lees-Edwards wrap keeps the sheared image of a crossing grain in plac
         const Vec<3> x_old = x;
         const Vec<3> v_old = v;
         ImageCount<3> n = ImageCount<3>::Zero();
-        wrap_lees_edwards(box, x, v, n, delta, jump);
+        le_wrap(box, x, v, n, delta, jump);
         INFO("x = " << x_old.transpose() << ", delta = " << delta);
         CHECK(x[0] + n[0] * L[0] + n[1] * delta == Approx(x_old[0]).margin(1e-12));
         CHECK(x[1] + n[1] * L[1] == Approx(x_old[1]).margin(1e-12));
@@ -159,7 +174,7 @@ TEST_CASE("Lees-Edwards wrap never loses a grain in a million crossings", "[core
         }
         Vec<2> v(draw(rng, -1.0, 1.0), 0.0);
         ImageCount<2> n = ImageCount<2>::Zero();
-        wrap_lees_edwards(box, x, v, n, delta, /*velocity_jump=*/0.5 * L[1]);
+        le_wrap(box, x, v, n, delta, /*velocity_jump=*/0.5 * L[1]);
         crossings += n[1] != 0 ? 1 : 0;
         bool inside = std::isfinite(v[0]);
         for (int a = 0; a < 2; ++a) {
@@ -172,21 +187,73 @@ TEST_CASE("Lees-Edwards wrap never loses a grain in a million crossings", "[core
     CHECK(faces > 1000000);
 }
 
-TEST_CASE("shear offset wrapped to -L/2 <= offset < L/2", "[core][lees_edwards]") {
-    CHECK(wrap_shear_offset(0.0, 4.0) == 0.0);
-    CHECK(wrap_shear_offset(-2.0, 4.0) == -2.0);
-    CHECK(wrap_shear_offset(2.0, 4.0) == -2.0);
-    CHECK(wrap_shear_offset(5.0, 4.0) == 1.0);
-    CHECK(wrap_shear_offset(-6.5, 4.0) == 1.5);
-    std::mt19937_64 rng(9);
-    for (int k = 0; k < 100000; ++k) {
-        const double L = std::pow(10.0, draw(rng, -3.0, 3.0));
-        const double offset = k % 4 == 0 ? std::nextafter(0.5 * L * (k % 8 == 0 ? 1 : -1), 0.0) +
-                                               std::floor(draw(rng, -1e6, 1e6)) * L
-                                         : draw(rng, -1e3, 1e3) * L;
-        const double w = wrap_shear_offset(offset, L);
-        INFO("offset " << offset << ", L " << L);
-        CHECK(w >= -0.5 * L);
-        CHECK(w < 0.5 * L);
+TEST_CASE("Lees-Edwards wraps of the offset are counted in the flow-axis image",
+          "[core][lees_edwards]") {
+    // With Δ_total = Δ + w L_0, a crossing by k counts −k w on the flow axis, so that
+    // x_new + n_0 L_0 + n_1 Δ_total = x_old: the unwrapped position takes the whole shear.
+    std::mt19937_64 rng(11);
+    const Box<2> box = sheared_box<2>(Vec<2>(0.0, 0.0), Vec<2>(6.0, 4.0), false);
+    for (int k = 0; k < 10000; ++k) {
+        const double delta = draw(rng, -3.0, 3.0);
+        const std::int64_t w = std::uniform_int_distribution<std::int64_t>(-50, 50)(rng);
+        Vec<2> x(draw(rng, -6.0, 12.0), draw(rng, -8.0, 12.0));
+        Vec<2> v(0.0, 0.0);
+        const Vec<2> x_old = x;
+        ImageCount<2> n = ImageCount<2>::Zero();
+        le_wrap(box, x, v, n, delta, 1.0, w);
+        const double total = delta + static_cast<double>(w) * 6.0;
+        CHECK(x[0] + n[0] * 6.0 + n[1] * total == Approx(x_old[0]).margin(1e-11));
+        CHECK(x[1] + n[1] * 4.0 == Approx(x_old[1]).margin(1e-12));
     }
+}
+
+TEST_CASE("a grain crossing a face of a deforming cell takes its image's velocity",
+          "[core][cell]") {
+    Cell<3> cell;
+    cell.lower = Vec<3>(0.0, 0.0, 0.0);
+    cell.upper = Vec<3>(2.0, 4.0, 5.0);
+    cell.periodic = {true, true, true};
+    cell.strain_rate = Vec<3>(0.1, -0.2, 0.0);
+    // The image above along y moves at L̇_1 = −0.8 relative: a grain that leaves through the top
+    // re-enters at the bottom 0.8 faster along y.
+    Vec<3> x(1.0, 4.5, 2.0);
+    ImageCount<3> n = ImageCount<3>::Zero();
+    const Vec<3> dv = cell.wrap(x, n);
+    CHECK(x == Vec<3>(1.0, 0.5, 2.0));
+    CHECK(dv == Vec<3>(0.0, 0.8, 0.0));
+    CHECK(n == ImageCount<3>(0, 1, 0));
+    // The image velocities and the mean flow agree: u(x + offset(s)) = u(x) + jump(s).
+    const ImageCount<3> s(1, -1, 0);
+    const Vec<3> p(0.3, 1.7, 4.2);
+    CHECK(
+        (cell.affine_velocity(p + cell.offset(s)) - cell.affine_velocity(p) - cell.velocity_jump(s))
+            .norm() < 1e-15);
+}
+
+TEST_CASE("the cell advances at its rates and wraps its Lees-Edwards offset",
+          "[core][cell][lees_edwards]") {
+    Scene<2> scene;
+    scene.box.defined = true;
+    scene.box.lower = Vec<2>(0.0, 0.0);
+    scene.box.upper = Vec<2>(4.0, 2.0);
+    scene.box.periodic = {true, true};
+    scene.cell.defined = true;
+    scene.cell.strain_rate = Vec<2>(0.0, 0.5);
+    scene.cell.shear_rate = 1.0;
+    const BoundaryMotion<2> boundary(scene);
+    State<2> state = scene.initial;
+    boundary.start(state);
+    // 1000 steps of 10⁻³: L_1 = 2 e^{0.5}, about the fixed centre; Δ_total = ∫ γ̇ L_1 =
+    // 2 (e^{0.5} − 1)/0.5 to the trapezoid rule's error (L̄_1 per step: 10⁻⁷ relative).
+    for (int k = 0; k < 1000; ++k) {
+        boundary.advance_cell(state.cell, 1e-3);
+    }
+    CHECK(state.cell.length()[1] == Approx(2.0 * std::exp(0.5)).epsilon(1e-12));
+    CHECK(state.cell.centre()[1] == Approx(1.0).epsilon(1e-14));
+    CHECK(state.cell.length()[0] == 4.0);
+    const double total = state.cell.shear_offset + state.cell.shear_wraps * 4.0;
+    CHECK(total == Approx(4.0 * (std::exp(0.5) - 1.0)).epsilon(1e-7));
+    CHECK(state.cell.shear_wraps == 1);
+    CHECK(state.cell.shear_offset >= -2.0);
+    CHECK(state.cell.shear_offset < 2.0);
 }
