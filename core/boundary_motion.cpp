@@ -92,19 +92,19 @@ Vec<D> BoundaryMotion<D>::imposed_body_velocity(std::size_t b, double t) const {
 }
 
 template <int D>
-Vec<D> BoundaryMotion<D>::cell_rates(const Vec<D>& normal_stress) const {
+void BoundaryMotion<D>::set_stress_rates(Cell<D>& cell, const Vec<D>& normal_stress) const {
     const CellDrive<D>& drive = scene_.cell;
-    Vec<D> rate = drive.strain_rate;
+    cell.measured_stress = normal_stress;
     for (int a = 0; a < D; ++a) {
         if (drive.control[a] != CellControl::stress) {
             continue;
         }
-        rate[a] = (normal_stress[a] - drive.stress[a]) / drive.stress_viscosity;
+        double rate = (normal_stress[a] - drive.stress[a]) / drive.stress_viscosity;
         if (drive.max_strain_rate > 0.0) {
-            rate[a] = std::clamp(rate[a], -drive.max_strain_rate, drive.max_strain_rate);
+            rate = std::clamp(rate, -drive.max_strain_rate, drive.max_strain_rate);
         }
+        cell.length_rate[a] = rate * (cell.upper[a] - cell.lower[a]);
     }
-    return rate;
 }
 
 template <int D>
@@ -112,9 +112,8 @@ void BoundaryMotion<D>::advance_cell(Cell<D>& cell, double dt) const {
     const double before = cell.upper[1] - cell.lower[1];
     const Vec<D> c = cell.centre();
     for (int a = 0; a < D; ++a) {
-        if (cell.strain_rate[a] != 0.0) {
-            const double half =
-                0.5 * (cell.upper[a] - cell.lower[a]) * std::exp(cell.strain_rate[a] * dt);
+        if (cell.length_rate[a] != 0.0) {
+            const double half = 0.5 * (cell.upper[a] - cell.lower[a] + cell.length_rate[a] * dt);
             cell.lower[a] = c[a] - half;
             cell.upper[a] = c[a] + half;
         }
@@ -140,7 +139,10 @@ void BoundaryMotion<D>::start(State<D>& state) const {
     cell.lower = scene_.box.lower;
     cell.upper = scene_.box.upper;
     cell.periodic = scene_.box.periodic;
-    cell.strain_rate = scene_.cell.defined ? cell_rates(scene_.cell.stress) : Vec<D>::Zero();
+    cell.length_rate = scene_.cell.defined
+                           ? Vec<D>(scene_.cell.strain_rate.cwiseProduct(cell.upper - cell.lower))
+                           : Vec<D>::Zero();
+    cell.measured_stress = scene_.cell.stress;
     cell.shear_rate = scene_.cell.defined ? scene_.cell.shear_rate : 0.0;
     cell.shear_offset = 0.0;
     cell.shear_wraps = 0;
@@ -274,7 +276,7 @@ void BoundaryMotion<D>::series_values(const State<D>& state, std::span<double> o
     }
     if (scene_.cell.defined) {
         const Cell<D>& c = state.cell;
-        for (const Vec<D>& v : {c.length(), c.strain_rate, c.measured_stress}) {
+        for (const Vec<D>& v : {c.length(), c.strain_rate(), c.measured_stress}) {
             for (int a = 0; a < D; ++a) {
                 out[k++] = v[a];
             }

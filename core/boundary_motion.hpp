@@ -26,7 +26,9 @@ class BoundaryMotion {
   public:
     explicit BoundaryMotion(const Scene<D>& scene);
 
-    // t = 0: sizes the boundary arrays of `state` from the scene, puts walls and bodies at their
+    // t = 0, called once by each method's start(): sizes the boundary arrays of `state` from the
+    // scene, puts the cell in place (adding the mean flow to the free grains' velocities when
+    // [cell] initial_mean_flow asks for it, hence once), puts walls and bodies at their
     // start (wall points, velocities: imposed ones at t = 0, the given initial velocity on
     // massive axes, F_ext/g_p on servo axes, loads zero), and gives the grains of each body the
     // body's velocity and no spin.
@@ -53,13 +55,13 @@ class BoundaryMotion {
     void body_loads(std::span<const Vec<D>> grain_force, std::span<const Spin<D>> grain_torque,
                     State<D>& state) const;
 
-    // The periodic cell (core/cell.hpp). cell_rates: the strain rates ε̇ of the next step, the
-    // imposed ones on strain-rate axes and ε̇_a = (σ_aa − σ_a*)/η on stress axes (bounded by
-    // max_strain_rate), given the measured normal stresses σ_aa (compression positive; unused
-    // without stress axes). advance_cell: over a step of dt at the cell's rates, L ← L exp(ε̇ dt)
-    // about the centre, and Δ += γ̇ L̄_1 dt (L̄_1 the mean of L_1 over the step) wrapped into
+    // The periodic cell (core/cell.hpp). set_stress_rates: on stress axes, the length rate of
+    // the next step L̇_a = L_a (σ_aa − σ_a*)/η (bounded by max_strain_rate L_a), given the
+    // measured normal stresses σ_aa (compression positive), which the cell keeps for its series;
+    // strain-rate axes keep L̇ = ε̇ L(0). advance_cell: over a step of dt, L ← L + L̇ dt about the
+    // centre, and Δ += γ̇ L̄_1 dt (L̄_1 the mean of L_1 over the step) wrapped into
     // [−L_0/2, L_0/2) with its wraps counted.
-    Vec<D> cell_rates(const Vec<D>& normal_stress) const;
+    void set_stress_rates(Cell<D>& cell, const Vec<D>& normal_stress) const;
     void advance_cell(Cell<D>& cell, double dt) const;
     const CellDrive<D>& cell_drive() const { return scene_.cell; }
 

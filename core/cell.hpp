@@ -9,11 +9,14 @@
 // is displaced along the flow axis 0 by s_1 Δ, Δ the Lees–Edwards offset, kept in
 // [−L_0/2, L_0/2) with its wraps counted (Δ_total = Δ + w L_0, continuous in time). So
 //     offset(s)         = s ⊙ L + s_1 Δ e_0,
-//     velocity_jump(s)  = s ⊙ L̇ + s_1 γ̇ L_1 e_0,      L̇ = ε̇ ⊙ L,
+//     velocity_jump(s)  = s ⊙ L̇ + s_1 γ̇ L_1 e_0,
 // and the image of grain j is at x_j + offset(s) moving at v_j + velocity_jump(s). Velocities
 // are the grains' lab-frame velocities; the mean flow of the cell is the affine field
-//     u(x) = ε̇ ⊙ (x − c) + γ̇ (x_1 − c_1) e_0        (c the cell's centre),
-// which the peculiar velocity v − u(x) is taken from.
+//     u(x) = (L̇ ⊙ (x − c)) ⊘ L + γ̇ (x_1 − c_1) e_0        (c the cell's centre),
+// which the peculiar velocity v − u(x) is taken from. The cell's faces move at ±L̇/2 about its
+// fixed centre; L̇ is constant on a strain-rate axis, L̇ = ε̇ L(0) (ε̇ an engineering strain rate:
+// L(t) = L(0)(1 + ε̇ t), so that grains flying at u(x(0)) stay on the affine map of their start,
+// to round-off), and set at every step from the stress on a stress axis.
 //
 // Wrapping. A grain that leaves the cell through a face becomes its image on the other side:
 // across axis a by k periods, x_a −= k L_a and its velocity changes by −k L̇_a e_a; across the
@@ -41,14 +44,14 @@ using ImageCount = Eigen::Matrix<std::int32_t, D, 1>;
 enum class CellControl : std::uint8_t { strain_rate, stress };
 
 // The [cell] table: a periodic cell on every axis whose size is driven per axis, and the
-// Lees–Edwards shear. On a stress axis the rate follows ε̇_a = (σ_aa − σ_a*)/η (σ the measured
-// stress, compression positive, σ* the target, η the cell's stress viscosity), bounded by
-// max_strain_rate when given.
+// Lees–Edwards shear. On a strain-rate axis L(t) = L(0)(1 + ε̇ t). On a stress axis the rate
+// follows L̇_a/L_a = (σ_aa − σ_a*)/η (σ the measured stress, compression positive, σ* the
+// target, η the cell's stress viscosity), bounded by max_strain_rate when given.
 template <int D>
 struct CellDrive {
     bool defined = false;
     std::array<CellControl, D> control{}; // all strain_rate by default
-    Vec<D> strain_rate = Vec<D>::Zero();  // ε̇ on strain-rate axes (L̇/L, T⁻¹)
+    Vec<D> strain_rate = Vec<D>::Zero();  // ε̇ on strain-rate axes: L̇ = ε̇ L(0) (T⁻¹)
     Vec<D> stress = Vec<D>::Zero();       // σ* on stress axes, compression positive
     double shear_rate = 0.0;              // γ̇: flow along axis 0, gradient along axis 1
     double stress_viscosity = 0.0;        // η (stress × time) on stress axes
@@ -75,13 +78,14 @@ struct Cell {
     Vec<D> lower = Vec<D>::Zero();
     Vec<D> upper = Vec<D>::Zero();
     std::array<bool, D> periodic{};
-    Vec<D> strain_rate = Vec<D>::Zero();     // ε̇ now
+    Vec<D> length_rate = Vec<D>::Zero();     // L̇ now
     double shear_rate = 0.0;                 // γ̇
     double shear_offset = 0.0;               // Δ ∈ [−L_0/2, L_0/2)
     std::int64_t shear_wraps = 0;            // w: Δ_total = Δ + w L_0
     Vec<D> measured_stress = Vec<D>::Zero(); // σ_aa the drive last saw (stress axes)
 
     Vec<D> length() const { return upper - lower; }
+    Vec<D> strain_rate() const { return length_rate.cwiseQuotient(length()); } // L̇/L
     Vec<D> centre() const { return 0.5 * (lower + upper); }
     bool sheared() const { return shear_rate != 0.0; }
 
@@ -103,16 +107,21 @@ struct Cell {
     Vec<D> velocity_jump(const Shift& s) const {
         Vec<D> u;
         for (int a = 0; a < D; ++a) {
-            u[a] = static_cast<double>(s[a]) * strain_rate[a] * (upper[a] - lower[a]);
+            u[a] = static_cast<double>(s[a]) * length_rate[a];
         }
         u[0] += static_cast<double>(s[1]) * shear_rate * (upper[1] - lower[1]);
         return u;
     }
 
-    // The mean flow u(x) = ε̇ ⊙ (x − c) + γ̇ (x_1 − c_1) e_0.
+    // The mean flow u(x) = (L̇ ⊙ (x − c)) ⊘ L + γ̇ (x_1 − c_1) e_0.
     Vec<D> affine_velocity(const Vec<D>& x) const {
         const Vec<D> r = x - centre();
-        Vec<D> u = strain_rate.cwiseProduct(r);
+        Vec<D> u = Vec<D>::Zero();
+        for (int a = 0; a < D; ++a) {
+            if (length_rate[a] != 0.0) {
+                u[a] = length_rate[a] * r[a] / (upper[a] - lower[a]);
+            }
+        }
         u[0] += shear_rate * r[1];
         return u;
     }
@@ -155,7 +164,7 @@ struct Cell {
             }
             const auto count = static_cast<std::int32_t>(periods);
             n[a] += count;
-            dv[a] -= periods * strain_rate[a] * L;
+            dv[a] -= periods * length_rate[a];
             if (a == 1 && sheared()) {
                 x[0] -= periods * shear_offset;
                 dv[0] -= periods * shear_rate * L;

@@ -79,7 +79,6 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     State<D>& state = result.state;
     state = scene.initial;
     state.time = 0.0;
-    BoundaryMotion<D>(scene).start(state);
     summary.method = method.name();
     summary.grains = scene.grain_count();
 

@@ -243,8 +243,7 @@ void MolecularDynamics<D>::update(State<D>& state) {
     previous_half_ = 0.5 * timestep_;
     move_boundary(state, kick);
     if (scene_.cell.any_stress_axis()) {
-        state.cell.measured_stress = cell_normal_stress(state);
-        state.cell.strain_rate = boundary_.cell_rates(state.cell.measured_stress);
+        boundary_.set_stress_rates(state.cell, cell_normal_stress(state));
     }
     const std::size_t n = grains_.body.size();
     double max2 = 0.0;

@@ -213,7 +213,7 @@ TEST_CASE("a grain crossing a face of a deforming cell takes its image's velocit
     cell.lower = Vec<3>(0.0, 0.0, 0.0);
     cell.upper = Vec<3>(2.0, 4.0, 5.0);
     cell.periodic = {true, true, true};
-    cell.strain_rate = Vec<3>(0.1, -0.2, 0.0);
+    cell.length_rate = Vec<3>(0.2, -0.8, 0.0);
     // The image above along y moves at L̇_1 = −0.8 relative: a grain that leaves through the top
     // re-enters at the bottom 0.8 faster along y.
     Vec<3> x(1.0, 4.5, 2.0);
@@ -243,16 +243,16 @@ TEST_CASE("the cell advances at its rates and wraps its Lees-Edwards offset",
     const BoundaryMotion<2> boundary(scene);
     State<2> state = scene.initial;
     boundary.start(state);
-    // 1000 steps of 10⁻³: L_1 = 2 e^{0.5}, about the fixed centre; Δ_total = ∫ γ̇ L_1 =
-    // 2 (e^{0.5} − 1)/0.5 to the trapezoid rule's error (L̄_1 per step: 10⁻⁷ relative).
+    // 1000 steps of 10⁻³: L_1 = 2 (1 + 0.5 t) = 3 at t = 1, about the fixed centre; Δ_total =
+    // ∫ γ̇ L_1 = 2 (1 + 0.25) = 2.5, exact for the mean L_1 of each step (L_1 linear in t).
     for (int k = 0; k < 1000; ++k) {
         boundary.advance_cell(state.cell, 1e-3);
     }
-    CHECK(state.cell.length()[1] == Approx(2.0 * std::exp(0.5)).epsilon(1e-12));
+    CHECK(state.cell.length()[1] == Approx(3.0).epsilon(1e-12));
     CHECK(state.cell.centre()[1] == Approx(1.0).epsilon(1e-14));
     CHECK(state.cell.length()[0] == 4.0);
     const double total = state.cell.shear_offset + state.cell.shear_wraps * 4.0;
-    CHECK(total == Approx(4.0 * (std::exp(0.5) - 1.0)).epsilon(1e-7));
+    CHECK(total == Approx(2.5).epsilon(1e-12));
     CHECK(state.cell.shear_wraps == 1);
     CHECK(state.cell.shear_offset >= -2.0);
     CHECK(state.cell.shear_offset < 2.0);
