@@ -19,6 +19,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -157,6 +158,23 @@ struct VelocityProgram {
             x += (t - time.back()) * value.back();
         }
         return x;
+    }
+
+    // dv/dt on the segment that holds t (time[k] ≤ t < time[k + 1]): constant there, zero for a
+    // constant program and after the last point. A method that flies a body exactly between
+    // the points (ed) uses it with next_change().
+    Vec<D> acceleration(double t) const {
+        if (!scheduled() || t >= time.back()) {
+            return Vec<D>::Zero();
+        }
+        const std::size_t k = segment(t);
+        return (value[k + 1] - value[k]) / (time[k + 1] - time[k]);
+    }
+
+    // The first point time[k] > t, where the acceleration changes; +∞ if there is none.
+    double next_change(double t) const {
+        const auto it = std::upper_bound(time.begin(), time.end(), t);
+        return it == time.end() ? std::numeric_limits<double>::infinity() : *it;
     }
 
   private:

@@ -23,6 +23,14 @@
 // (the second term is (1 − e_T²) m_t |g_t|²/2 when sticking), ≥ 0 for e_N ≤ 1 and |e_T| ≤ 1. A
 // body of imposed motion (wall, fixed grain) also does work 𝒲 = −P·u_j on grain i, u_j the
 // velocity of its contact point; then ΔE_i = 𝒲 − 𝒟.
+//
+// A massive load-controlled wall (docs/theory/ed.md, "Driven boundaries") has mass M along its
+// normal and infinite mass across it (its tangential velocity is imposed): its inverse mass is
+// the tensor n nᵀ/M, which the contact frame diagonalises, so the law above holds with
+//     1/m* = 1/m_i + 1/M,     1/m_t = 1/m_i + R_i²/I_i
+// (ImpactBody::normal_inverse_mass = 1/M), and 𝒟 keeps its form (the energy lost is
+// −P·(g⁻ + g⁺)/2, which splits into the normal and tangential terms when n nᵀ/M is diagonal in
+// that frame). The wall's velocity changes, so its work on grain i is 𝒲 = −P·(u⁻ + u⁺)/2.
 #include "core/space.hpp"
 
 #include <cmath>
@@ -34,9 +42,11 @@ template <int D>
 struct ImpactBody {
     Vec<D> v = Vec<D>::Zero();
     Spin<D> w = zero_spin<D>();
-    double inverse_mass = 0.0;    // 0: infinite mass (wall, fixed grain)
-    double inverse_inertia = 0.0; // 0 likewise
-    double radius = 0.0;          // lever arm to the contact point; 0 for a wall
+    double inverse_mass = 0.0;        // 0: infinite mass (wall, fixed grain)
+    double inverse_inertia = 0.0;     // 0 likewise
+    double radius = 0.0;              // lever arm to the contact point; 0 for a wall
+    double normal_inverse_mass = 0.0; // inverse mass along the contact normal only (1/M of a
+                                      // massive wall; 0 otherwise)
 };
 
 struct ImpactLaw {
@@ -75,7 +85,8 @@ inline Impact<D> collision_impulse(const Vec<D>& n, double gn, const ImpactBody<
         return out;
     }
     const Vec<D> g = contact_velocity<D>(n, i, j);
-    const double inverse_m_star = i.inverse_mass + j.inverse_mass;
+    const double inverse_m_star =
+        i.inverse_mass + j.inverse_mass + i.normal_inverse_mass + j.normal_inverse_mass;
     const double m_star = 1.0 / inverse_m_star;
     const double pn = -(1.0 + law.restitution) * m_star * gn;
     out.dissipated = 0.5 * (1.0 - law.restitution * law.restitution) * m_star * gn * gn;
@@ -83,7 +94,8 @@ inline Impact<D> collision_impulse(const Vec<D>& n, double gn, const ImpactBody<
 
     const Vec<D> gt = g - g.dot(n) * n;
     const double gt_norm = gt.norm();
-    const double inverse_m_t = inverse_m_star + i.radius * i.radius * i.inverse_inertia +
+    const double inverse_m_t = i.inverse_mass + j.inverse_mass +
+                               i.radius * i.radius * i.inverse_inertia +
                                j.radius * j.radius * j.inverse_inertia;
     const double stick = (1.0 + law.tangential_restitution) * gt_norm / inverse_m_t;
     const double coulomb = law.friction * pn;
@@ -106,6 +118,11 @@ inline void apply_impulse(const Vec<D>& n, const Impact<D>& impact, ImpactBody<D
                           ImpactBody<D>& j) {
     i.v -= i.inverse_mass * impact.impulse;
     j.v += j.inverse_mass * impact.impulse;
+    if (i.normal_inverse_mass > 0.0 || j.normal_inverse_mass > 0.0) {
+        const Vec<D> pn = impact.impulse.dot(n) * n;
+        i.v -= i.normal_inverse_mass * pn;
+        j.v += j.normal_inverse_mass * pn;
+    }
     if (impact.rough) {
         const auto nxP = cross(n, impact.tangential);
         i.w -= (i.radius * i.inverse_inertia) * nxP;

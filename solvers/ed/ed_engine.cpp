@@ -2,9 +2,11 @@
 // the event handlers are in ed_event_loop.cpp.
 #include "solvers/ed/ed_engine.hpp"
 
+#include "core/boundary_motion.hpp"
 #include "core/errors.hpp"
 #include "core/number_text.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -31,8 +33,36 @@ EdEngine<D>::EdEngine(const Scene<D>& scene, const EdModel<D>& model)
         }
     }
     half_skin_ = 0.5 * model.skin * (1.0 - 1e-9); // a hair inside: the shell exit is never late
-    for (std::uint8_t f : scene.grains.fixed) {
-        any_fixed_ = any_fixed_ || f != 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+        any_fixed_ = any_fixed_ || scene.boundary_grain(i);
+    }
+    // Servo axes, v = (F_ext + F)/g_p: for hard grains F is a sum of impulses (Dirac pulses), so
+    // the servo's velocity would be a sum of Dirac pulses too, a displacement jump per
+    // collision of size P/g_p: no flight, and nothing the limit of md's servo tends to
+    // (docs/theory/ed.md, "Driven boundaries").
+    const std::string servo_why =
+        " has no meaning for hard grains: their load is a sum of impulses, so v = (F_ext + F)/g_p "
+        "would jump by P/g_p at every collision; give it a mass instead, or run md";
+    for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+        if (scene.walls[w].load_controlled() && scene.walls[w].servo_gain > 0.0) {
+            throw SceneError("ed: [[wall]] " + std::to_string(w) + ": servo_gain (a servo wall)" +
+                             servo_why);
+        }
+    }
+    for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
+        const Body<D>& body = scene.bodies[b];
+        if (!body.any_force_axis()) {
+            continue;
+        }
+        if (body.servo_gain > 0.0) {
+            throw SceneError("ed: [[body]] " + std::to_string(b) +
+                             ": servo_gain on its force axes (control = \"force\")" + servo_why);
+        }
+        throw SceneError("ed: [[body]] " + std::to_string(b) +
+                         ": force-controlled axes with a mass (control = \"force\", mass) are "
+                         "not run by ed: ed runs bodies whose velocity is imposed on every axis "
+                         "(velocity or velocity_schedule) and massive load-controlled walls; md "
+                         "runs massive bodies");
     }
 }
 
@@ -50,7 +80,7 @@ void EdEngine<D>::start() {
     inverse_mass_.resize(n);
     inverse_inertia_.resize(n);
     mass_.resize(n);
-    fixed_ = p.fixed;
+    fixed_.resize(n);
     image_ = s.image;
     last_collision_.assign(n, -std::numeric_limits<double>::infinity());
     block_start_.assign(n, 0.0);
@@ -65,7 +95,8 @@ void EdEngine<D>::start() {
         f.v = s.velocity[i];
         f.t = 0.0;
         f.radius = 0.5 * p.diameter[i];
-        const bool fixed = p.fixed[i] != 0;
+        const bool fixed = scene_.boundary_grain(i);
+        fixed_[i] = fixed ? 1 : 0;
         mass_[i] = p.mass[i];
         inverse_mass_[i] = fixed ? 0.0 : 1.0 / p.mass[i];
         inverse_inertia_[i] = fixed ? 0.0 : 1.0 / p.inertia[i];
@@ -73,6 +104,40 @@ void EdEngine<D>::start() {
             free_mass_ += p.mass[i];
         }
     }
+    // Bodies: their grains take the body's velocity at t = 0 and no spin
+    // (BoundaryMotion::start), and the acceleration of its first segment.
+    const BoundaryMotion<D> boundary(scene_);
+    boundary_acceleration_.assign(n, Vec<D>::Zero());
+    body_of_.assign(n, -1);
+    arm_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        arm_[i] = boundary.arm(i);
+    }
+    for (std::size_t b = 0; b < boundary.bodies(); ++b) {
+        const VelocityProgram<D>& program = scene_.bodies[b].velocity;
+        for (const std::uint32_t i : boundary.grains_of(b)) {
+            body_of_[i] = static_cast<std::int32_t>(b);
+            flight_[i].v = program.at(0.0);
+            boundary_acceleration_[i] = program.acceleration(0.0);
+            spin_[i] = zero_spin<D>();
+        }
+    }
+    wall_.assign(scene_.walls.size(), WallFlight{});
+    any_massive_wall_ = false;
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        const Wall<D>& wall = scene_.walls[w];
+        WallFlight& f = wall_[w];
+        f.tangential_velocity = boundary.imposed_wall_velocity(w);
+        if (wall.load_controlled()) {
+            f.normal_velocity = wall.velocity.dot(wall.normal);
+            f.acceleration = wall.response().external / wall.mass;
+            f.inverse_mass = 1.0 / wall.mass;
+            any_massive_wall_ = true;
+        }
+    }
+    wall_impulse_.assign(scene_.walls.size(), Vec<D>::Zero());
+    body_impulse_.assign(scene_.bodies.size(), Vec<D>::Zero());
+    body_angular_impulse_.assign(scene_.bodies.size(), zero_spin<D>());
     now_ = 0.0;
     counts_ = EdCounts{};
     dissipated_ = boundary_work_ = 0.0;
@@ -98,7 +163,7 @@ void EdEngine<D>::start() {
     if (model_.renumber_interval > 0) {
         renumber();
     }
-    reset_interval(0.0, s); // reads the velocities only
+    reset_interval(0.0, s); // reads the velocities of the responding grains only
     predict_all();
 }
 
@@ -138,8 +203,9 @@ void EdEngine<D>::synchronise(double t, State<D>& out) const {
         const Flight<D>& f = flight_[i];
         const double dt = t - f.t;
         if (fixed_[i]) {
-            out.position[g] = f.x + dt * f.v;
-            out.velocity[g] = f.v;
+            const Vec<D>& a = boundary_acceleration_[i];
+            out.position[g] = f.x + dt * f.v + (0.5 * dt * dt) * a;
+            out.velocity[g] = f.v + dt * a;
         } else {
             out.position[g] = f.x + dt * f.v + (0.5 * dt * dt) * gravity_;
             out.velocity[g] = f.v + dt * gravity_;
@@ -149,11 +215,33 @@ void EdEngine<D>::synchronise(double t, State<D>& out) const {
         out.image[g] = image_[i];
         scene_.box.wrap(out.position[g], out.image[g]);
     }
-    for (std::size_t w = 0; w < scene_.wall_count(); ++w) {
-        out.wall_point[w] = scene_.walls[w].point_at(t);
-        out.wall_velocity[w] = scene_.walls[w].velocity;
+    for (std::uint32_t w = 0; w < scene_.wall_count(); ++w) {
+        out.wall_point[w] = wall_point(w, t);
+        out.wall_velocity[w] = wall_velocity(w, t);
+    }
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        // Every axis imposed (the constructor refuses force axes): the program's exact values.
+        out.body_displacement[b] = scene_.bodies[b].velocity.displacement(t);
+        out.body_velocity[b] = scene_.bodies[b].velocity.at(t);
     }
     out.time = t;
+}
+
+template <int D>
+Vec<D> EdEngine<D>::wall_point(std::uint32_t w, double t) const {
+    // For a wall of imposed motion s = V = A = 0: p₀ + u t + 0 n, the same bits as
+    // Wall::point_at.
+    const WallFlight& f = wall_[w];
+    const double tau = t - f.t;
+    const double s = f.offset + f.normal_velocity * tau + 0.5 * f.acceleration * tau * tau;
+    return scene_.walls[w].point + f.tangential_velocity * t + s * scene_.walls[w].normal;
+}
+
+template <int D>
+Vec<D> EdEngine<D>::wall_velocity(std::uint32_t w, double t) const {
+    const WallFlight& f = wall_[w];
+    const double v = f.normal_velocity + f.acceleration * (t - f.t);
+    return f.tangential_velocity + v * scene_.walls[w].normal;
 }
 
 template <int D>
@@ -172,7 +260,7 @@ void EdEngine<D>::reset_interval(double t, const State<D>& state) {
     double k = 0.0;
     Vec<D> p = Vec<D>::Zero();
     for (std::size_t g = 0; g < n_; ++g) {
-        if (!grains.fixed[g]) {
+        if (!scene_.boundary_grain(g)) {
             k += 0.5 * grains.mass[g] * state.velocity[g].squaredNorm();
             p += grains.mass[g] * state.velocity[g];
         }
@@ -182,6 +270,9 @@ void EdEngine<D>::reset_interval(double t, const State<D>& state) {
     kinetic_time_ = t;
     kinetic_integral_ = 0.0;
     virial_ = 0.0;
+    std::fill(wall_impulse_.begin(), wall_impulse_.end(), Vec<D>::Zero());
+    std::fill(body_impulse_.begin(), body_impulse_.end(), Vec<D>::Zero());
+    std::fill(body_angular_impulse_.begin(), body_angular_impulse_.end(), zero_spin<D>());
     record_next_ = 0;
     record_count_ = 0;
 }

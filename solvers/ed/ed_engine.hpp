@@ -41,6 +41,29 @@
 // collisions as bodies of infinite mass; their counters never change (their trajectory never
 // does). Two fixed grains, or a fixed grain and a wall, never collide.
 //
+// Driven boundaries (docs/theory/ed.md, "Driven boundaries"):
+//   bodies       the grains of a rigid body with imposed velocity are grains of imposed motion
+//                like fixed ones (infinite mass, no spin), flying x + v τ + a_b τ²/2 with the
+//                body's acceleration a_b on the current segment of its piecewise-linear
+//                velocity. Each grain of the body has the next point of the schedule among its
+//                event candidates (EventKind::breakpoint): there it takes the program's
+//                velocity and the next segment's acceleration, and its counter changes, so that
+//                the partners' events predicted on the old flight become stale. Bodies with
+//                force-controlled axes are refused (SceneError).
+//   walls        a load-controlled wall with a mass M flies s(τ) = s + V τ + (P A/M) τ²/2
+//                along its normal n between collisions (its tangential velocity imposed), so a
+//                grain–wall clearance stays a quadratic; a collision gives it the impulse with
+//                inverse mass n nᵀ/M (ed_collision.hpp). Its flight then changes for every
+//                grain: each free grain's time to meet it is recomputed (one quadratic a grain,
+//                O(n) a collision with the wall), the grains whose event was that wall are
+//                predicted again, and the others take the wall as their event if it comes
+//                first. Servo-controlled walls are refused (SceneError: no meaning for hard
+//                grains).
+//   loads        the impulses on every wall and body are summed over the interval
+//                (reset_interval), with the angular impulse r × P − R n × P about a body's
+//                centre; the boundary work 𝒲 sums −P·ū, ū the mean of the contact point's
+//                velocity before and after the collision.
+//
 // Failure (RunFailure): inelastic collapse (a grain's collision rate above the bound, tested on
 // blocks of collapse_block collisions), an overlap beyond round-off (a missed collision), a
 // non-finite impulse, or more events in one output interval than the watchdog allows. The engine
@@ -74,7 +97,7 @@ struct alignas(D == 3 ? 64 : 16) Flight {
 };
 static_assert(sizeof(Flight<2>) == 48 && sizeof(Flight<3>) == 64);
 
-enum class EventKind : std::uint8_t { none, grain, wall, crossing, rebuild };
+enum class EventKind : std::uint8_t { none, grain, wall, crossing, rebuild, breakpoint };
 
 struct Event {
     std::uint32_t partner = 0;         // grain, or wall index
@@ -133,6 +156,11 @@ class EdEngine {
     const EdCounts& counts() const { return counts_; }
     double dissipated_energy() const { return dissipated_; }
     double boundary_work() const { return boundary_work_; }
+    // Σ P of the collisions on wall w and on body b since the last reset_interval(), and the
+    // angular impulse about body b's centre.
+    const Vec<D>& wall_impulse(std::size_t w) const { return wall_impulse_[w]; }
+    const Vec<D>& body_impulse(std::size_t b) const { return body_impulse_[b]; }
+    const Spin<D>& body_angular_impulse(std::size_t b) const { return body_angular_impulse_[b]; }
 
     // Interval sums for the pressure: Σ ℓ·P over grain–grain collisions, and ∫ Σ m v² dt/2 of
     // the free grains, since the last reset_interval(); the latter integrated up to t.
@@ -160,8 +188,11 @@ class EdEngine {
     std::uint32_t scene_index(std::uint32_t k) const { return scene_index_[k]; }
     std::uint32_t engine_index(std::size_t grain) const { return slot_[grain]; }
     std::uint64_t renumberings() const { return renumberings_; }
-    // Collisions of the scene's grain `grain` since the start (fixed grains: 0).
-    std::uint32_t collisions_of(std::size_t grain) const { return counter_[slot_[grain]]; }
+    // Collisions of the scene's grain `grain` since the start (grains of imposed motion: 0; their
+    // counter counts the changes of their flight).
+    std::uint32_t collisions_of(std::size_t grain) const {
+        return fixed_[slot_[grain]] ? 0 : counter_[slot_[grain]];
+    }
 
     void set_progress(std::function<void(double)> progress) { progress_ = std::move(progress); }
     void set_stop(const std::atomic<int>* stop) { stop_ = stop; }
@@ -180,7 +211,11 @@ class EdEngine {
     void advance(std::uint32_t i, double t);
     template <bool Fixed>
     void collide(std::uint32_t i, std::uint32_t j);
-    void collide_wall(std::uint32_t i, std::uint32_t w);
+    // Returns whether the wall's flight changed (a massive wall).
+    bool collide_wall(std::uint32_t i, std::uint32_t w);
+    template <bool Lists, bool Gravity, bool Fixed>
+    void wall_moved(std::uint32_t w, std::uint32_t collided);
+    void change_segment(std::uint32_t i);
     void cross_face(std::uint32_t i, std::uint8_t face);
     template <bool Fixed>
     void rebuild_list(std::uint32_t i);
@@ -202,6 +237,19 @@ class EdEngine {
     [[noreturn]] void fail_watchdog(std::uint32_t i, double until) const;
     [[noreturn]] void fail_impulse(std::uint32_t i, std::uint32_t body) const;
     std::string describe_cluster(std::uint32_t i) const;
+
+    // A wall's flight (see above): p(t) = p₀ + u t + s(t) n, s(t) = s + V τ + A τ²/2, τ = t − t_w;
+    // s, V, A are zero for a wall of imposed motion (u its velocity).
+    struct WallFlight {
+        Vec<D> tangential_velocity = Vec<D>::Zero(); // u
+        double offset = 0.0;                         // s at t_w
+        double normal_velocity = 0.0;                // V at t_w
+        double acceleration = 0.0;                   // A = P A_w / M
+        double inverse_mass = 0.0;                   // 1/M; 0: imposed motion
+        double t = 0.0;                              // t_w
+    };
+    Vec<D> wall_point(std::uint32_t w, double t) const;
+    Vec<D> wall_velocity(std::uint32_t w, double t) const;
 
     const Scene<D>& scene_;
     const EdModel<D>& model_;
@@ -230,6 +278,17 @@ class EdEngine {
     std::vector<double> last_collision_;      // TC model: time of the grain's previous collision
     std::vector<double> block_start_;         // collapse test: start of the current block
     std::vector<std::uint32_t> last_partner_; // body of the last collision (diagnostics)
+    // Per grain, read by the Fixed instantiation only: the acceleration of a grain of imposed
+    // motion (a body's on its current segment, 0 for a fixed grain), and its body (−1: none).
+    std::vector<Vec<D>> boundary_acceleration_;
+    std::vector<std::int32_t> body_of_;
+    std::vector<Vec<D>> arm_; // (n) r_i about its body's centre (BoundaryMotion::arm)
+
+    std::vector<WallFlight> wall_; // (walls)
+    bool any_massive_wall_ = false;
+    std::vector<Vec<D>> wall_impulse_;          // (walls) interval sums
+    std::vector<Vec<D>> body_impulse_;          // (bodies)
+    std::vector<Spin<D>> body_angular_impulse_; // (bodies)
 
     // The numbering: engine grain k is scene grain scene_index_[k], scene grain g is engine grain
     // slot_[g].

@@ -99,7 +99,12 @@ void EdEngine<D>::loop(double until) {
             break;
         }
         case EventKind::wall:
-            collide_wall(i, event.partner);
+            if (collide_wall(i, event.partner)) {
+                wall_moved<Lists, Gravity, Fixed>(event.partner, i);
+            }
+            break;
+        case EventKind::breakpoint:
+            change_segment(i);
             break;
         case EventKind::crossing:
             cross_face(i, event.face);
@@ -139,6 +144,17 @@ void EdEngine<D>::advance(std::uint32_t i, double t) {
             return;
         }
     }
+    if constexpr (Fixed) {
+        if (fixed_[i]) {
+            // Imposed motion: a body's grain accelerates on a piecewise-linear segment (for a
+            // fixed grain a = 0 and the bits are those of x + v dt).
+            const Vec<D>& a = boundary_acceleration_[i];
+            f.x += dt * f.v + (0.5 * dt * dt) * a;
+            f.v += dt * a;
+            f.t = t;
+            return;
+        }
+    }
     f.x += dt * f.v;
     f.t = t;
 }
@@ -148,7 +164,12 @@ template <bool Lists, bool Gravity, bool Fixed>
 void EdEngine<D>::predict(std::uint32_t i) {
     const Flight<D>& fi = flight_[i]; // at now_
     const bool fixed_i = Fixed && fixed_[i];
-    const Vec<D> ai = Gravity && !fixed_i ? gravity_ : Vec<D>::Zero();
+    Vec<D> ai = Gravity && !fixed_i ? gravity_ : Vec<D>::Zero();
+    if constexpr (Fixed) {
+        if (fixed_i) {
+            ai = boundary_acceleration_[i];
+        }
+    }
     Event event;
     double tmin;
     if constexpr (Lists) {
@@ -157,6 +178,19 @@ void EdEngine<D>::predict(std::uint32_t i) {
     } else {
         tmin = crossing_time(i, ai, event.face);
         event.kind = EventKind::crossing;
+    }
+    if constexpr (Fixed) {
+        // A body's grain flies its present segment only up to the next point of the schedule:
+        // that point bounds every search below (a contact found beyond it would be on a flight
+        // the grain no longer has).
+        if (fixed_i && body_of_[i] >= 0) {
+            const double change =
+                scene_.bodies[static_cast<std::size_t>(body_of_[i])].velocity.next_change(now_);
+            if (change - now_ < tmin) {
+                tmin = change - now_;
+                event = {0, 0, EventKind::breakpoint, 0};
+            }
+        }
     }
 
     auto test = [&](std::uint32_t j, std::uint32_t code) {
@@ -174,6 +208,14 @@ void EdEngine<D>::predict(std::uint32_t i) {
         const double dtj = now_ - fj.t;
         Vec<D> xj = fj.x + dtj * fj.v;
         Vec<D> vj = fj.v;
+        Vec<D> aj = Gravity ? gravity_ : Vec<D>::Zero();
+        if constexpr (Fixed) {
+            if (fixed_j) {
+                aj = boundary_acceleration_[j];
+                xj += (0.5 * dtj * dtj) * aj;
+                vj += dtj * aj;
+            }
+        }
         if constexpr (Gravity) {
             if (!fixed_j) {
                 xj += (0.5 * dtj * dtj) * gravity_;
@@ -184,9 +226,10 @@ void EdEngine<D>::predict(std::uint32_t i) {
         const Vec<D> u = vj - fi.v;
         const double sigma = fi.radius + fj.radius;
         double tau;
-        if (Gravity && Fixed && fixed_i != fixed_j) {
-            // A free grain and a fixed one: parabolic relative motion, a quartic clearance.
-            const Vec<D> da = (fixed_j ? Vec<D>::Zero() : gravity_) - ai;
+        const Vec<D> da = aj - ai;
+        if (Fixed && fixed_i != fixed_j && da.squaredNorm() > 0.0) {
+            // A free grain and one of imposed motion whose accelerations differ (gravity, or a
+            // body's segment): parabolic relative motion, a quartic clearance.
             const double horizon = std::min(tmin, escape_bound<D>(l0, u, da, sigma));
             tau = first_entry(contact_clearance<D>(l0, u, da, sigma), horizon);
         } else {
@@ -222,11 +265,13 @@ void EdEngine<D>::predict(std::uint32_t i) {
     }
     if (!fixed_i) {
         for (std::uint32_t w = 0; w < scene_.walls.size(); ++w) {
-            const Wall<D>& wall = scene_.walls[w];
-            const Vec<D> p = wall.point_at(now_);
-            const double h0 = (fi.x - p).dot(wall.normal) - fi.radius;
-            const double rate = (fi.v - wall.velocity).dot(wall.normal);
-            const double tau = first_entry_quadratic(h0, rate, ai.dot(wall.normal));
+            // Clearance h(τ) = (x(τ) − p(τ))·n − r: quadratic, the wall's normal acceleration
+            // A (massive wall) subtracted from the grain's.
+            const Vec<D>& normal = scene_.walls[w].normal;
+            const double h0 = (fi.x - wall_point(w, now_)).dot(normal) - fi.radius;
+            const double rate = (fi.v - wall_velocity(w, now_)).dot(normal);
+            const double tau =
+                first_entry_quadratic(h0, rate, ai.dot(normal) - wall_[w].acceleration);
             if (tau < tmin) {
                 tmin = tau;
                 event = {w, 0, EventKind::wall, 0};
@@ -385,6 +430,14 @@ void EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
         // Work of the imposed motion: −P·u_j, u_j the velocity of j's contact point.
         const Vec<D> uj = fj.v - fj.radius * cross(spin_[j], n);
         boundary_work_ -= impact.impulse.dot(uj);
+        if (body_of_[j] >= 0) {
+            // The load on j's body: P at j's contact point x_j − R_j n, whose arm about the
+            // body's centre is r_j − R_j n.
+            const std::size_t b = static_cast<std::size_t>(body_of_[j]);
+            body_impulse_[b] += impact.impulse;
+            body_angular_impulse_[b] +=
+                cross(arm_[j], impact.impulse) - fj.radius * cross(n, impact.impulse);
+        }
     }
     dissipated_ += impact.dissipated;
     virial_ += l.dot(impact.impulse);
@@ -392,10 +445,20 @@ void EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
 }
 
 template <int D>
-void EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
+bool EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
     Flight<D>& fi = flight_[i];
     const Wall<D>& wall = scene_.walls[w];
-    const Vec<D> p = wall.point_at(now_);
+    WallFlight& flight = wall_[w];
+    const bool massive = flight.inverse_mass > 0.0;
+    if (massive) {
+        // The wall's clock to now: its parabola s + V τ + A τ²/2.
+        const double tau = now_ - flight.t;
+        flight.offset += flight.normal_velocity * tau + 0.5 * flight.acceleration * tau * tau;
+        flight.normal_velocity += flight.acceleration * tau;
+        flight.t = now_;
+    }
+    const Vec<D> p = wall_point(w, now_);
+    const Vec<D> u = wall_velocity(w, now_);
     const double gap = (fi.x - p).dot(wall.normal) - fi.radius;
     const std::uint32_t body = static_cast<std::uint32_t>(n_ + w);
     if (-gap > model_.overlap_tolerance) {
@@ -404,9 +467,9 @@ void EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
     count_collision(i);
     ++counts_.wall_collisions;
     const Vec<D> n = -wall.normal; // from the grain to the wall
-    const double gn = std::min((fi.v - wall.velocity).dot(wall.normal), 0.0);
+    const double gn = std::min((fi.v - u).dot(wall.normal), 0.0);
     ImpactBody<D> bi{fi.v, spin_[i], inverse_mass_[i], inverse_inertia_[i], fi.radius};
-    ImpactBody<D> bw{wall.velocity, zero_spin<D>(), 0.0, 0.0, 0.0};
+    ImpactBody<D> bw{u, zero_spin<D>(), 0.0, 0.0, 0.0, flight.inverse_mass};
     ImpactLaw law = model_.law;
     if (model_.tc > 0.0 && now_ - last_collision_[i] < model_.tc) {
         law = {1.0, -1.0, 0.0};
@@ -428,9 +491,64 @@ void EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
     last_partner_[i] = body;
     kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] - before);
     momentum_ -= impact.impulse;
-    boundary_work_ -= impact.impulse.dot(wall.velocity);
+    // The wall's work on the grain, −P·(u⁻ + u⁺)/2 (ed_collision.hpp); u⁺ = u⁻ unless massive,
+    // whose normal velocity takes P·n/M.
+    const double dv = flight.inverse_mass * impact.impulse.dot(wall.normal);
+    boundary_work_ -= impact.impulse.dot(u + (0.5 * dv) * wall.normal);
+    flight.normal_velocity += dv;
+    wall_impulse_[w] += impact.impulse;
     dissipated_ += impact.dissipated;
     record(i, body, std::array<std::int32_t, D>{}, n, impact);
+    return massive;
+}
+
+template <int D>
+template <bool Lists, bool Gravity, bool Fixed>
+void EdEngine<D>::wall_moved(std::uint32_t w, std::uint32_t collided) {
+    // Wall w's flight changed at now_: every free grain's meeting with it is recomputed from the
+    // grain's flight at now_ (the records are not touched). A grain whose event was that wall is
+    // predicted again; another takes the wall as its event if it now comes first. Grains of
+    // imposed motion never meet walls. The grain that collided is predicted by the loop.
+    const Vec<D>& normal = scene_.walls[w].normal;
+    const double pn = (wall_point(w, now_)).dot(normal);
+    const double vn = wall_velocity(w, now_).dot(normal);
+    const double an =
+        Gravity ? gravity_.dot(normal) - wall_[w].acceleration : -wall_[w].acceleration;
+    for (std::uint32_t k = 0; k < n_; ++k) {
+        if (k == collided || (Fixed && fixed_[k])) {
+            continue;
+        }
+        if (event_[k].kind == EventKind::wall && event_[k].partner == w) {
+            advance<Gravity, Fixed>(k, now_);
+            predict<Lists, Gravity, Fixed>(k);
+            continue;
+        }
+        const Flight<D>& f = flight_[k];
+        const double dt = now_ - f.t;
+        double h0 = (f.x + dt * f.v).dot(normal) - pn - f.radius;
+        double rate = f.v.dot(normal) - vn;
+        if constexpr (Gravity) {
+            h0 += 0.5 * dt * dt * gravity_.dot(normal);
+            rate += dt * gravity_.dot(normal);
+        }
+        const double t = now_ + first_entry_quadratic(h0, rate, an);
+        if (t < calendar_.time_of(k)) {
+            event_[k] = {w, 0, EventKind::wall, 0};
+            calendar_.set(k, t);
+        }
+    }
+}
+
+template <int D>
+void EdEngine<D>::change_segment(std::uint32_t i) {
+    // A point of the body's schedule: the grain (advanced to now_ on its old segment) takes the
+    // program's velocity there, exactly, and the next segment's acceleration; its counter
+    // changes so that partners' events predicted on the old flight are stale.
+    const VelocityProgram<D>& program =
+        scene_.bodies[static_cast<std::size_t>(body_of_[i])].velocity;
+    flight_[i].v = program.at(now_);
+    boundary_acceleration_[i] = program.acceleration(now_);
+    ++counter_[i];
 }
 
 template <int D>
@@ -500,7 +618,8 @@ template void EdEngine<2>::count_collision(std::uint32_t);
 template void EdEngine<2>::rotate_to(std::uint32_t, double);
 template void EdEngine<2>::record(std::uint32_t, std::uint32_t, const std::array<std::int32_t, 2>&,
                                   const Vec<2>&, const Impact<2>&);
-template void EdEngine<2>::collide_wall(std::uint32_t, std::uint32_t);
+template bool EdEngine<2>::collide_wall(std::uint32_t, std::uint32_t);
+template void EdEngine<2>::change_segment(std::uint32_t);
 template void EdEngine<2>::cross_face(std::uint32_t, std::uint8_t);
 template void EdEngine<3>::predict_all();
 template void EdEngine<3>::run_until(double);
@@ -510,7 +629,8 @@ template void EdEngine<3>::count_collision(std::uint32_t);
 template void EdEngine<3>::rotate_to(std::uint32_t, double);
 template void EdEngine<3>::record(std::uint32_t, std::uint32_t, const std::array<std::int32_t, 3>&,
                                   const Vec<3>&, const Impact<3>&);
-template void EdEngine<3>::collide_wall(std::uint32_t, std::uint32_t);
+template bool EdEngine<3>::collide_wall(std::uint32_t, std::uint32_t);
+template void EdEngine<3>::change_segment(std::uint32_t);
 template void EdEngine<3>::cross_face(std::uint32_t, std::uint8_t);
 
 } // namespace grains::ed

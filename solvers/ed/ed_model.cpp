@@ -70,6 +70,8 @@ EdModel<D> make_ed_model(const Scene<D>& scene) {
         const double speed2 = scene.initial.velocity[i].squaredNorm();
         if (scene.grains.fixed[i]) {
             v_boundary = std::max(v_boundary, std::sqrt(speed2));
+        } else if (scene.boundary_grain(i)) {
+            continue; // a body's grain: its speeds are the body's, below
         } else {
             v2 += speed2;
             ++free;
@@ -77,6 +79,13 @@ EdModel<D> make_ed_model(const Scene<D>& scene) {
     }
     for (const Wall<D>& w : scene.walls) {
         v_boundary = std::max(v_boundary, w.velocity.norm());
+    }
+    for (const Body<D>& b : scene.bodies) {
+        // The largest speed of an imposed program is at one of its points (linear between).
+        v_boundary = std::max(v_boundary, b.velocity.constant.norm());
+        for (const Vec<D>& v : b.velocity.value) {
+            v_boundary = std::max(v_boundary, v.norm());
+        }
     }
     if (n == 0) {
         d_min = d_max = 1.0;

@@ -74,6 +74,9 @@ void EdEngine<D>::renumber() {
     gather(last_collision_, old_of_new);
     gather(block_start_, old_of_new);
     gather(last_partner_, old_of_new);
+    gather(boundary_acceleration_, old_of_new);
+    gather(body_of_, old_of_new);
+    gather(arm_, old_of_new);
     gather(scene_index_, old_of_new);
     for (Event& e : event_) {
         if (e.kind == EventKind::grain) {

@@ -1,19 +1,14 @@
 #include "solvers/ed/event_driven.hpp"
 
-#include "core/boundary_motion.hpp"
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
-#include "core/observables.hpp"
 
 namespace grains {
 
 template <int D>
 EventDriven<D>::EventDriven(const Scene<D>& scene)
     : scene_(scene), model_(make_ed_model(scene)), engine_(scene, model_) {
-    if (!scene.bodies.empty() || BoundaryMotion<D>(scene).any_load_control()) {
-        throw SceneError("ed: rigid bodies ([[body]]) and load-controlled walls are not run by "
-                         "ed in this build");
-    }
+    // The engine's constructor refuses what ed does not run (servo axes, massive bodies).
     if (scene.box.defined) {
         volume_ = 1.0;
         for (int a = 0; a < D; ++a) {
@@ -78,6 +73,20 @@ void EventDriven<D>::close_interval(double t) {
 }
 
 template <int D>
+void EventDriven<D>::write_loads(State<D>& state) const {
+    // Loads of hard grains: the momentum given to each wall and body over the interval divided
+    // by its length (core/state.hpp); zero for an empty interval.
+    const double per_time = interval_ > 0.0 ? 1.0 / interval_ : 0.0;
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        state.wall_force[w] = per_time * engine_.wall_impulse(w);
+    }
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        state.body_force[b] = per_time * engine_.body_impulse(b);
+        state.body_torque[b] = per_time * engine_.body_angular_impulse(b);
+    }
+}
+
+template <int D>
 void EventDriven<D>::advance(State<D>& state, double until) {
     state_ = &state;
     engine_.reset_interval(interval_start_, state);
@@ -87,6 +96,7 @@ void EventDriven<D>::advance(State<D>& state, double until) {
         const double t = engine_.time();
         engine_.synchronise(t, state);
         close_interval(t);
+        write_loads(state);
         throw RunFailure(failure.what(), /*state_valid=*/true);
     }
     if (engine_.stopped()) {
@@ -94,26 +104,42 @@ void EventDriven<D>::advance(State<D>& state, double until) {
         const double t = engine_.time();
         engine_.synchronise(t, state);
         close_interval(t);
+        write_loads(state);
         interval_start_ = t;
         return;
     }
     engine_.synchronise(until, state);
     close_interval(until);
+    write_loads(state);
     interval_start_ = until;
 }
 
 template <int D>
 void EventDriven<D>::series_values(std::span<double> out) const {
     const ed::EdCounts& c = engine_.counts();
+    // E_k + E_g of the grains that respond to collisions: the grains of imposed motion (fixed,
+    // or in a body) are the boundary, whose work on the others is 𝒲.
     std::size_t free = 0;
-    for (std::uint8_t f : scene_.grains.fixed) {
-        free += f == 0;
-    }
     double mechanical = 0.0;
-    if (state_ != nullptr) {
-        std::vector<double> common(common_series_names<D>().size());
-        common_series_values<D>(scene_, *state_, common);
-        mechanical = common[0] + common[3]; // kinetic + gravitational
+    const Vec<D> L = scene_.box.length();
+    for (std::size_t i = 0; i < scene_.grain_count(); ++i) {
+        if (scene_.boundary_grain(i)) {
+            continue;
+        }
+        ++free;
+        if (state_ == nullptr) {
+            continue;
+        }
+        const double m = scene_.grains.mass[i];
+        Vec<D> x = state_->position[i];
+        for (int a = 0; a < D; ++a) {
+            if (scene_.box.periodic[a]) {
+                x[a] += static_cast<double>(state_->image[i][a]) * L[a];
+            }
+        }
+        mechanical += 0.5 * m * state_->velocity[i].squaredNorm() +
+                      0.5 * scene_.grains.inertia[i] * squared_norm(state_->angular_velocity[i]) -
+                      m * scene_.gravity.dot(x);
     }
     out[0] = static_cast<double>(c.events);
     out[1] = static_cast<double>(c.collisions);

@@ -3,9 +3,11 @@
 //
 // Rigid disks or spheres in exact free flight (straight lines, or parabolas under gravity)
 // between instantaneous binary collisions with e_N, e_T and μ (Walton's model); walls and fixed
-// grains are bodies of infinite mass in imposed motion. The engine (solvers/ed/ed_engine.hpp)
-// takes the events in time order; this class is its Method face: output instants, series,
-// frames and failures.
+// grains are bodies of infinite mass in imposed motion, rigid bodies of glued grains follow their
+// imposed (constant or piecewise-linear) velocity, and a massive load-controlled wall flies a
+// parabola under P A/M between collisions (docs/theory/ed.md, "Driven boundaries"). The engine
+// (solvers/ed/ed_engine.hpp) takes the events in time order; this class is its Method face: output
+// instants, series, frames and failures.
 //
 // Series (docs/theory/ed.md, "Series"): events (taken from the calendar, cumulated), collisions
 // (grain–grain) and wall_collisions (cumulated), tc_elastic_collisions, collisions_per_grain (the
@@ -19,6 +21,9 @@
 // collisional stress of that interval. status is 1 (sticking branch) or 2 (sliding). Each frame
 // also holds `collisions`, the grain–grain and grain–wall collisions of each grain since the
 // start (uint32, fixed grains 0).
+//
+// Loads (State::wall_force, body_force, body_torque): the momentum the grains gave each wall and
+// body over the last output interval divided by its length.
 //
 // Failure: the engine's RunFailure (inelastic collapse, missed collision, watchdog) is passed on
 // with the state synchronised at the failing event's time, which the driver writes as a last
@@ -54,6 +59,7 @@ class EventDriven final : public Method<D> {
 
   private:
     void close_interval(double t);
+    void write_loads(State<D>& state) const;
 
     const Scene<D>& scene_;
     EdModel<D> model_;

@@ -1,0 +1,405 @@
+// ed's driven boundary (docs/theory/ed.md, "Driven boundaries") on real runs:
+//   - a massive wall under pressure and one grain between it and a floor: the wall flies the
+//     exact parabola between collisions, compared with an independent closed-form event chain;
+//     its load is the momentum balance of the wall;
+//   - a piston (massive wall under P A) on an elastic gas: the gas pressure measured on the
+//     fixed floor balances P, and the equation of state at the piston's mean position gives P,
+//     within the statistical error estimated from block means;
+//   - rigid bodies of imposed velocity (constant, piecewise linear): the displacement is the
+//     imposed one, the grains stay rigidly together, the loads are the gas's momentum balance,
+//     the torque is r × P;
+//   - refusals: servo axes, massive bodies.
+#include "core/errors.hpp"
+#include "solvers/ed/event_driven.hpp"
+#include "solvers/registry.hpp"
+#include "tests/support/unwrapped.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+using namespace grains;
+
+using grains::test::unwrapped;
+
+namespace {
+
+// Series columns of ed (EventDriven::series_names).
+constexpr std::size_t boundary_work_column = 7;
+constexpr std::size_t energy_balance_column = 8;
+
+double series(const EventDriven<2>& ed, std::size_t column) {
+    std::vector<double> row(ed.series_names().size());
+    ed.series_values(row);
+    return row[column];
+}
+
+// A floor (y = 0, normal +y, fixed) and a massive lid at y = height (normal −y) under pressure
+// P on a periodic width: F_ext = P A along −y.
+Scene<2> floor_and_lid(double width, double height, double pressure, double mass) {
+    Scene<2> s;
+    s.box.defined = true;
+    s.box.lower = Vec<2>(0.0, 0.0);
+    s.box.upper = Vec<2>(width, height);
+    s.box.periodic = {true, false};
+    Wall<2> floor;
+    floor.point = Vec<2>(0.0, 0.0);
+    floor.normal = Vec<2>(0.0, 1.0);
+    Wall<2> lid;
+    lid.point = Vec<2>(0.0, height);
+    lid.normal = Vec<2>(0.0, -1.0);
+    lid.pressure = pressure;
+    lid.area = width;
+    lid.mass = mass;
+    s.walls = {floor, lid};
+    s.initial.wall_point = {floor.point, lid.point};
+    s.initial.wall_velocity = {Vec<2>::Zero(), Vec<2>::Zero()};
+    s.initial.wall_force = {Vec<2>::Zero(), Vec<2>::Zero()};
+    s.law.restitution = 1.0;
+    s.law.tangential_restitution = -1.0;
+    s.ed.frame_collisions = 0;
+    return s;
+}
+
+// The next contact time of a grain (top y + r, velocity v) with the lid (Y, V, accelerating at
+// −a): the positive root of a τ²/2 + (v − V) τ − h = 0, h = Y − y − r ≥ 0, in the form that
+// does not cancel.
+double lid_contact(double h, double b, double a) {
+    const double root = std::sqrt(b * b + 2.0 * a * h);
+    return b >= 0.0 ? 2.0 * h / (b + root) : (root - b) / a;
+}
+
+} // namespace
+
+TEST_CASE("a massive wall under pressure flies the exact parabola between collisions",
+          "[ed][boundary]") {
+    const double width = 4.0, height = 5.0, P = 0.75, M = 3.0;
+    Scene<2> s = floor_and_lid(width, height, P, M);
+    s.duration = 80.0;
+    s.output_interval = 0.25;
+    add_grain<2>(s, Vec<2>(1.0, 2.0), Vec<2>(0.0, 1.7), 1.0, 1.0);
+    const double m = s.grains.mass[0], r = 0.5, a = P * width / M;
+
+    EventDriven<2> ed(s);
+    State<2> st = s.initial;
+    ed.start(st);
+    const double work0 = series(ed, energy_balance_column);
+
+    // The independent chain of events: the grain (y, v), the lid (Y, V) at time t.
+    double t = 0.0, y = 2.0, v = 1.7, Y = height, V = 0.0;
+    int collisions = 0;
+    double worst_position = 0.0, worst_velocity = 0.0, worst_load = 0.0, worst_energy = 0.0;
+    double previous_V = 0.0;
+    for (double out = s.output_interval; out <= s.duration + 1e-12; out += s.output_interval) {
+        for (;;) {
+            const double to_floor = v < 0.0 ? (y - r) / -v : std::numeric_limits<double>::max();
+            const double to_lid = lid_contact(Y - y - r, v - V, a);
+            const double dt = std::min(to_floor, to_lid);
+            if (t + dt > out) {
+                break;
+            }
+            y += v * dt;
+            Y += V * dt - 0.5 * a * dt * dt;
+            V -= a * dt;
+            t += dt;
+            if (to_floor < to_lid) {
+                v = -v;
+            } else {
+                // Elastic head-on collision of masses m and M.
+                const double v1 = ((m - M) * v + 2.0 * M * V) / (m + M);
+                V = ((M - m) * V + 2.0 * m * v) / (m + M);
+                v = v1;
+            }
+            ++collisions;
+        }
+        const double tau = out - t;
+        const double lid_y = Y + V * tau - 0.5 * a * tau * tau;
+        const double lid_v = V - a * tau;
+        ed.advance(st, out);
+        worst_position = std::max({worst_position, std::abs(st.wall_point[1].y() - lid_y),
+                                   std::abs(st.position[0].y() - (y + v * tau))});
+        worst_velocity = std::max({worst_velocity, std::abs(st.wall_velocity[1].y() - lid_v),
+                                   std::abs(st.velocity[0].y() - v)});
+        // The lid's momentum balance over the interval: M ΔV = −P A Δt + Σ P_y (the load).
+        const double impulses =
+            M * (st.wall_velocity[1].y() - previous_V) + P * width * s.output_interval;
+        worst_load =
+            std::max(worst_load, std::abs(st.wall_force[1].y() * s.output_interval - impulses));
+        previous_V = st.wall_velocity[1].y();
+        // E_k + 𝒟 − 𝒲 constant, and 𝒲 is the lid's loss of ½ M V² + P A Y (the floor does none).
+        worst_energy = std::max(worst_energy, std::abs(series(ed, energy_balance_column) - work0));
+        const double lid_energy = 0.5 * M * lid_v * lid_v + P * width * lid_y;
+        const double lid_energy0 = P * width * height;
+        CHECK(series(ed, boundary_work_column) == Approx(lid_energy0 - lid_energy).margin(1e-12));
+    }
+    INFO(collisions << " collisions; worst |Δx| " << worst_position << ", |Δv| " << worst_velocity
+                    << ", load " << worst_load << ", energy " << worst_energy);
+    CHECK(collisions > 80);
+    CHECK(ed.engine().counts().wall_collisions == static_cast<std::uint64_t>(collisions));
+    // Both chains root the same quadratics with differently rounded formulas; the lid's orbit
+    // is stable, so the difference stays a few hundred ulp of the coordinates (≈ 5) and speeds
+    // (≈ 2) after a hundred collisions.
+    CHECK(worst_position < 1e-12);
+    CHECK(worst_velocity < 1e-12);
+    CHECK(worst_load < 1e-12);
+    CHECK(worst_energy < 1e-12);
+}
+
+namespace {
+
+// Henderson's compressibility factor of hard disks, Z = P/(n T) = (1 + φ²/8)/(1 − φ)²
+// (tests/solvers/ed/ed_gas_test.cpp checks ed against it in periodic boxes).
+double henderson(double phi) {
+    return (1.0 + phi * phi / 8.0) / ((1.0 - phi) * (1.0 - phi));
+}
+
+// Block means of a series: the statistical error of its mean is the spread of the block means
+// over √(blocks) when blocks are longer than its correlation time.
+struct BlockMean {
+    double mean = 0.0;
+    double error = 0.0;
+};
+
+BlockMean block_mean(const std::vector<double>& x, std::size_t blocks) {
+    const std::size_t per = x.size() / blocks;
+    std::vector<double> means(blocks, 0.0);
+    for (std::size_t b = 0; b < blocks; ++b) {
+        for (std::size_t k = 0; k < per; ++k) {
+            means[b] += x[b * per + k] / static_cast<double>(per);
+        }
+    }
+    BlockMean out;
+    for (double m : means) {
+        out.mean += m / static_cast<double>(blocks);
+    }
+    double var = 0.0;
+    for (double m : means) {
+        var += (m - out.mean) * (m - out.mean) / static_cast<double>(blocks - 1);
+    }
+    out.error = std::sqrt(var / static_cast<double>(blocks));
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("a piston on an elastic gas comes to the position where the gas pressure is P",
+          "[ed][boundary]") {
+    // N elastic smooth disks (d = 1, m = 1, T₀ = 1) between a fixed floor and a massive lid, on
+    // a periodic width: φ₀ = 0.1 and P = n₀ T₀ Z(φ₀), so that the lid starts near its mean.
+    const std::size_t N = 200;
+    const double width = 20.0, d = 1.0, density = 4.0 / std::numbers::pi;
+    const double phi0 = 0.1;
+    const double height0 = static_cast<double>(N) * std::numbers::pi * d * d / 4.0 / phi0 / width;
+    const double P = static_cast<double>(N) / (width * (height0 - d)) * henderson(phi0);
+    const double M = 20.0;
+    Scene<2> s = floor_and_lid(width, height0, P, M);
+    s.duration = 12000.0;
+    s.output_interval = 10.0;
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    const std::size_t columns = 10, rows = N / columns;
+    const double dy = (height0 - 2.0 * d) / static_cast<double>(rows);
+    for (std::size_t k = 0; k < N; ++k) {
+        const Vec<2> x((static_cast<double>(k % columns) + 0.5) * width / columns,
+                       d + (static_cast<double>(k / columns) + 0.5) * dy);
+        add_grain<2>(s, x, Vec<2>(gauss(rng), gauss(rng)), d, density);
+    }
+    REQUIRE(s.grains.mass[0] == Approx(1.0));
+
+    EventDriven<2> ed(s);
+    State<2> st = s.initial;
+    ed.start(st);
+    const double balance0 = series(ed, energy_balance_column);
+    // Equilibration: the lid's oscillation (period 2π √(M Y/(2 P A)) ≈ 100) damps in a few
+    // periods; 2000 time units are 20 of them.
+    const double settle = 2000.0;
+    std::vector<double> floor_pressure, eos_pressure, lid_y;
+    double worst_balance = 0.0, worst_total = 0.0;
+    double total0 = 0.0;
+    for (double t = s.output_interval; t <= s.duration + 1e-9; t += s.output_interval) {
+        ed.advance(st, t);
+        double kinetic = 0.0;
+        for (std::size_t i = 0; i < N; ++i) {
+            kinetic += 0.5 * s.grains.mass[i] * st.velocity[i].squaredNorm();
+        }
+        // E_gas + ½ M V² + P A Y: conserved by elastic collisions and the lid's flight.
+        const double total = kinetic + 0.5 * M * st.wall_velocity[1].squaredNorm() +
+                             P * width * st.wall_point[1].y();
+        if (total0 == 0.0) {
+            total0 = total;
+        }
+        worst_total = std::max(worst_total, std::abs(total - total0) / total0);
+        worst_balance = std::max(worst_balance,
+                                 std::abs(series(ed, energy_balance_column) - balance0) / total0);
+        if (t <= settle) {
+            continue;
+        }
+        const double Y = st.wall_point[1].y();
+        const double T = kinetic / static_cast<double>(N); // 2D: E_k = N T
+        // The floor's load over the interval (compression positive) per unit length.
+        floor_pressure.push_back(-st.wall_force[0].dot(s.walls[0].normal) / width);
+        // The centres move in a strip of height Y − d; the bulk φ is that of the strip.
+        const double n = static_cast<double>(N) / (width * (Y - d));
+        const double phi = n * std::numbers::pi * d * d / 4.0;
+        eos_pressure.push_back(n * T * henderson(phi));
+        lid_y.push_back(Y);
+    }
+    const BlockMean floor = block_mean(floor_pressure, 20);
+    const BlockMean eos = block_mean(eos_pressure, 20);
+    const BlockMean position = block_mean(lid_y, 20);
+    INFO("P = " << P << ": floor " << floor.mean << " ± " << floor.error << ", EOS at the lid's "
+                << "position " << eos.mean << " ± " << eos.error << "; lid at " << position.mean
+                << " ± " << position.error << " (started at " << height0 << "); "
+                << ed.engine().counts().collisions << " collisions, "
+                << ed.engine().counts().wall_collisions << " with walls; energy drift "
+                << worst_total << ", balance " << worst_balance);
+    // Momentum: the floor carries what the lid carries, P on average.
+    CHECK(std::abs(floor.mean - P) < 4.0 * floor.error);
+    // The equation of state at the lid's position: statistical error plus Henderson's own
+    // accuracy at φ = 0.1 (10⁻³) and the density's layers at the walls (O(φ d/Y) ≈ 10⁻³).
+    CHECK(std::abs(eos.mean - P) < 4.0 * eos.error + 3e-3 * P);
+    CHECK(ed.engine().counts().wall_collisions > 10000);
+    // Elastic: 10⁶ collisions with one rounding each, a random walk far below 10⁻¹¹.
+    CHECK(worst_total < 1e-11);
+    CHECK(worst_balance < 1e-11);
+}
+
+TEST_CASE("a rigid body of imposed piecewise-linear velocity in a gas", "[ed][boundary]") {
+    // Three glued grains in a row follow v(t) through (0, 0), (1, (2, 0)), (2, (2, 1)),
+    // (3, (−1, 0)), then constant, through a gas of 60 disks in a periodic box; both neighbour
+    // modes.
+    for (const bool lists : {false, true}) {
+        Scene<2> s;
+        s.box.defined = true;
+        s.box.lower = Vec<2>(0.0, 0.0);
+        s.box.upper = Vec<2>(16.0, 16.0);
+        s.box.periodic = {true, true};
+        s.duration = 6.0;
+        s.output_interval = 0.125;
+        s.law.restitution = 0.9;
+        s.law.friction = 0.3;
+        s.law.tangential_restitution = 0.2;
+        s.ed.neighbours = lists ? EdNeighbours::lists : EdNeighbours::cells;
+        s.ed.frame_collisions = 0;
+        for (int k = 0; k < 3; ++k) {
+            add_grain<2>(s, Vec<2>(6.0 + 1.25 * k, 8.0), Vec<2>::Zero(), 1.0, 1.0);
+            s.grains.body[static_cast<std::size_t>(k)] = 0;
+        }
+        Body<2> body;
+        body.velocity.time = {0.0, 1.0, 2.0, 3.0};
+        body.velocity.value = {Vec<2>(0.0, 0.0), Vec<2>(2.0, 0.0), Vec<2>(2.0, 1.0),
+                               Vec<2>(-1.0, 0.0)};
+        add_body<2>(s, body);
+        std::mt19937_64 rng(11);
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        for (int k = 0; k < 60; ++k) {
+            const Vec<2> x(0.5 + 2.0 * (k % 8), 1.0 + 2.0 * (k / 8)); // clear of the body at y = 8
+            add_grain<2>(s, x, Vec<2>(3.0 * u(rng), 3.0 * u(rng)), 0.8, 1.0);
+        }
+        EventDriven<2> ed(s);
+        State<2> st = s.initial;
+        ed.start(st);
+        const double balance0 = series(ed, energy_balance_column);
+        Vec<2> gas_momentum0 = Vec<2>::Zero();
+        for (std::size_t i = 3; i < s.grain_count(); ++i) {
+            gas_momentum0 += s.grains.mass[i] * st.velocity[i];
+        }
+        double worst_x = 0.0, worst_v = 0.0, worst_rigid = 0.0, worst_load = 0.0;
+        double worst_balance = 0.0;
+        for (double t = s.output_interval; t <= s.duration + 1e-12; t += s.output_interval) {
+            ed.advance(st, t);
+            const Vec<2> imposed = body.velocity.displacement(t);
+            for (std::size_t k = 0; k < 3; ++k) {
+                const Vec<2> moved = unwrapped(s, st, k) - s.initial.position[k];
+                worst_x = std::max(worst_x, (moved - imposed).norm());
+                worst_v = std::max(worst_v, (st.velocity[k] - body.velocity.at(t)).norm());
+            }
+            worst_rigid = std::max(
+                {worst_rigid, std::abs((unwrapped(s, st, 1) - unwrapped(s, st, 0)).x() - 1.25),
+                 std::abs((unwrapped(s, st, 2) - unwrapped(s, st, 0)).x() - 2.5),
+                 std::abs((unwrapped(s, st, 2) - unwrapped(s, st, 0)).y())});
+            CHECK((st.body_displacement[0] - imposed).norm() == 0.0);
+            CHECK((st.body_velocity[0] - body.velocity.at(t)).norm() == 0.0);
+            // Momentum: what the gas lost in the interval, the body took (no walls).
+            Vec<2> gas_momentum = Vec<2>::Zero();
+            for (std::size_t i = 3; i < s.grain_count(); ++i) {
+                gas_momentum += s.grains.mass[i] * st.velocity[i];
+            }
+            worst_load = std::max(
+                worst_load,
+                (st.body_force[0] * s.output_interval + (gas_momentum - gas_momentum0)).norm());
+            gas_momentum0 = gas_momentum;
+            worst_balance =
+                std::max(worst_balance, std::abs(series(ed, energy_balance_column) - balance0));
+        }
+        const std::uint64_t hits = ed.engine().counts().collisions;
+        INFO((lists ? "lists" : "cells")
+             << ": " << hits << " collisions; worst |Δx| " << worst_x << ", |Δv| " << worst_v
+             << ", rigidity " << worst_rigid << ", load " << worst_load << ", balance "
+             << worst_balance);
+        CHECK(hits > 150);
+        // Positions: one advance per event of the grain, coordinates ≈ 16: round-off 10⁻¹⁴.
+        CHECK(worst_x < 1e-12);
+        CHECK(worst_v < 1e-12);
+        CHECK(worst_rigid < 1e-12);
+        // Momenta ≈ 3 m summed over 60 grains: round-off 10⁻¹⁴.
+        CHECK(worst_load < 1e-12);
+        CHECK(worst_balance < 1e-10);
+        for (std::size_t k = 0; k < 3; ++k) {
+            CHECK(ed.engine().collisions_of(k) == 0);
+        }
+    }
+}
+
+TEST_CASE("the torque on a body is r × P about its centre", "[ed][boundary]") {
+    // A body of two grains at rest, centre (0, 0); a grain falls head-on (no gravity) on the
+    // right one: P = (0, −2 m u) on the body, at the contact point x_1 + R (0, 1), whose arm
+    // (1, R) gives T = 1 · (−2 m u) − R · 0.
+    Scene<2> s;
+    s.duration = 1.0;
+    s.output_interval = 1.0;
+    s.law.restitution = 1.0;
+    s.ed.frame_collisions = 0;
+    add_grain<2>(s, Vec<2>(-1.0, 0.0), Vec<2>::Zero(), 1.0, 1.0);
+    add_grain<2>(s, Vec<2>(1.0, 0.0), Vec<2>::Zero(), 1.0, 1.0);
+    s.grains.body[0] = s.grains.body[1] = 0;
+    add_body<2>(s, Body<2>{});
+    const double u = 2.0;
+    add_grain<2>(s, Vec<2>(1.0, 1.5), Vec<2>(0.0, -u), 1.0, 1.0);
+    const double m = s.grains.mass[2];
+    EventDriven<2> ed(s);
+    State<2> st = s.initial;
+    ed.start(st);
+    ed.advance(st, 1.0);
+    CHECK(ed.engine().counts().collisions == 1);
+    CHECK(st.velocity[2].y() == Approx(u));
+    CHECK(st.body_force[0].x() == 0.0);
+    CHECK(st.body_force[0].y() == Approx(-2.0 * m * u));
+    CHECK(st.body_torque[0] == Approx(-2.0 * m * u));
+    CHECK(st.position[0] == s.initial.position[0]);
+}
+
+TEST_CASE("ed declines servo axes and massive bodies with the key", "[ed][boundary]") {
+    Scene<2> s = floor_and_lid(4.0, 5.0, 1.0, 0.0);
+    s.walls[1].servo_gain = 2.0;
+    add_grain<2>(s, Vec<2>(1.0, 2.0), Vec<2>::Zero(), 1.0, 1.0);
+    const std::string servo = cannot_run<2>("ed", s);
+    CHECK(servo.find("ed: [[wall]] 1: servo_gain") == 0);
+    CHECK(servo.find("no meaning for hard grains") != std::string::npos);
+    CHECK_THROWS_AS(EventDriven<2>(s), SceneError);
+
+    Scene<2> b = floor_and_lid(4.0, 5.0, 1.0, 1.0);
+    add_grain<2>(b, Vec<2>(1.0, 2.0), Vec<2>::Zero(), 1.0, 1.0);
+    b.grains.body[0] = 0;
+    Body<2> lid;
+    lid.control = {AxisControl::velocity, AxisControl::force};
+    lid.mass = 2.0;
+    add_body<2>(b, lid);
+    const std::string massive = cannot_run<2>("ed", b);
+    CHECK(massive.find("ed: [[body]] 0: force-controlled axes with a mass") == 0);
+    b.bodies[0].mass = 0.0;
+    b.bodies[0].servo_gain = 1.0;
+    CHECK(cannot_run<2>("ed", b).find("ed: [[body]] 0: servo_gain") == 0);
+}
