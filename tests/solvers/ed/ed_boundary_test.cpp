@@ -403,3 +403,163 @@ TEST_CASE("ed declines servo axes and massive bodies with the key", "[ed][bounda
     b.bodies[0].servo_gain = 1.0;
     CHECK(cannot_run<2>("ed", b).find("ed: [[body]] 0: servo_gain") == 0);
 }
+
+namespace {
+
+// The first τ > 0 at which h + w τ + α τ²/2 reaches 0 while decreasing (a gap closing), +∞ if
+// never: the roots in the form without cancellation. Right after a collision h ≈ 0 and a root
+// ≈ 0 is where the gap opens, not closes.
+double closing_time(double h, double w, double alpha) {
+    if (alpha == 0.0) {
+        return w < 0.0 ? h / -w : std::numeric_limits<double>::infinity();
+    }
+    const double disc = w * w - 2.0 * alpha * h;
+    if (disc < 0.0) {
+        return std::numeric_limits<double>::infinity();
+    }
+    const double q = -w + std::copysign(std::sqrt(disc), -w); // −w ± √disc, no cancellation
+    const double r1 = q / alpha, r2 = 2.0 * h / q;
+    for (const double root : {std::min(r1, r2), std::max(r1, r2)}) {
+        if (root > 0.0 && w + alpha * root < 0.0) {
+            return root;
+        }
+    }
+    return std::numeric_limits<double>::infinity();
+}
+
+} // namespace
+
+TEST_CASE("3D, gravity, e_N < 1: a massive lid sliding across flies its parabola",
+          "[ed][boundary]") {
+    // A sphere bounces between a fixed floor and a massive lid under pressure, which also slides
+    // at an imposed speed across (no friction: it does not drag the sphere). Under gravity g the
+    // sphere's and the lid's clearance is a quadratic of curvature g − P A/M along the normal.
+    const double L = 4.0, H = 5.0, P = 0.5, M = 2.0, e = 0.95, g = 1.0;
+    Scene<3> s;
+    s.box.defined = true;
+    s.box.lower = Vec<3>::Zero();
+    s.box.upper = Vec<3>(L, H, L);
+    s.box.periodic = {true, false, true};
+    s.gravity = Vec<3>(0.0, -g, 0.0);
+    Wall<3> floor;
+    floor.normal = Vec<3>::UnitY();
+    Wall<3> lid;
+    lid.point = Vec<3>(0.0, H, 0.0);
+    lid.normal = -Vec<3>::UnitY();
+    lid.velocity = Vec<3>(0.3, 0.0, -0.2);
+    lid.pressure = P;
+    lid.area = L * L;
+    lid.mass = M;
+    s.walls = {floor, lid};
+    s.initial.wall_point = {floor.point, lid.point};
+    s.initial.wall_velocity = {Vec<3>::Zero(), lid.velocity};
+    s.initial.wall_force = {Vec<3>::Zero(), Vec<3>::Zero()};
+    s.law.restitution = e;
+    s.law.tangential_restitution = -1.0;
+    s.ed.frame_collisions = 0;
+    // An inelastic sphere under a loaded lid ends in collapse (t ≈ 21 here): the run stops
+    // before.
+    s.duration = 15.0;
+    s.output_interval = 0.25;
+    add_grain<3>(s, Vec<3>(1.0, 2.0, 1.0), Vec<3>(0.4, 2.5, 0.1), 1.0, 1.0);
+    const double m = s.grains.mass[0], r = 0.5, a = P * L * L / M;
+
+    EventDriven<3> ed(s);
+    State<3> st = s.initial;
+    ed.start(st);
+    double t = 0.0, y = 2.0, v = 2.5, Y = H, V = 0.0;
+    int collisions = 0;
+    double worst = 0.0, worst_slide = 0.0, worst_balance = 0.0;
+    std::vector<double> row(ed.series_names().size());
+    ed.series_values(row);
+    const double balance0 = row[energy_balance_column];
+    for (double out = s.output_interval; out <= s.duration + 1e-12; out += s.output_interval) {
+        for (;;) {
+            const double to_floor = closing_time(y - r, v, -g);
+            const double to_lid = closing_time(Y - y - r, V - v, g - a);
+            const double dt = std::min(to_floor, to_lid);
+            if (t + dt > out) {
+                break;
+            }
+            y += v * dt - 0.5 * g * dt * dt;
+            v -= g * dt;
+            Y += V * dt - 0.5 * a * dt * dt;
+            V -= a * dt;
+            t += dt;
+            if (to_floor < to_lid) {
+                v = -e * v;
+            } else {
+                // P_n = (1 + e) m* (v − V) on the lid along +y, m* = m M/(m + M).
+                const double J = (1.0 + e) * m * M / (m + M) * (v - V);
+                v -= J / m;
+                V += J / M;
+            }
+            ++collisions;
+        }
+        const double tau = out - t;
+        ed.advance(st, out);
+        worst =
+            std::max({worst, std::abs(st.wall_point[1].y() - (Y + V * tau - 0.5 * a * tau * tau)),
+                      std::abs(st.wall_velocity[1].y() - (V - a * tau)),
+                      std::abs(st.position[0].y() - (y + v * tau - 0.5 * g * tau * tau)),
+                      std::abs(st.velocity[0].y() - (v - g * tau))});
+        worst_slide = std::max({worst_slide, std::abs(st.wall_point[1].x() - 0.3 * out),
+                                std::abs(st.wall_point[1].z() + 0.2 * out),
+                                std::abs(st.wall_velocity[1].x() - 0.3)});
+        ed.series_values(row);
+        worst_balance = std::max(worst_balance, std::abs(row[energy_balance_column] - balance0));
+    }
+    INFO(collisions << " collisions; worst " << worst << ", slide " << worst_slide << ", balance "
+                    << worst_balance);
+    CHECK(collisions > 30);
+    CHECK(ed.engine().counts().wall_collisions == static_cast<std::uint64_t>(collisions));
+    CHECK(worst < 1e-12);
+    CHECK(worst_slide < 1e-14);
+    CHECK(worst_balance < 1e-12);
+    CHECK(row[6] > 0.0); // dissipated
+}
+
+TEST_CASE("a rough inelastic gas under a sliding massive lid keeps its energy balance",
+          "[ed][boundary]") {
+    // Friction against the lid's imposed tangential motion and its normal recoil both work on
+    // the grains: E_k + E_g + 𝒟 − 𝒲 constant, with 𝒲 = −Σ P·(u⁻ + u⁺)/2.
+    Scene<2> s = floor_and_lid(10.0, 8.0, 0.4, 5.0);
+    s.walls[1].velocity = Vec<2>(0.8, 0.0);
+    s.initial.wall_velocity[1] = s.walls[1].velocity;
+    s.gravity = Vec<2>(0.0, -0.5);
+    s.law.restitution = 0.85;
+    s.law.tangential_restitution = 0.3;
+    s.law.friction = 0.4;
+    // Inelastic grains under gravity come to rest on the floor, which rigid grains reach only
+    // by collapse: the TC model keeps them bouncing (and its elastic collisions are in the
+    // balance too).
+    s.ed.tc = 1e-3;
+    s.duration = 20.0;
+    s.output_interval = 0.5;
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    for (int k = 0; k < 24; ++k) {
+        add_grain<2>(s, Vec<2>(0.7 + 2.0 * (k % 5), 1.0 + 1.5 * (k / 5)), Vec<2>(u(rng), u(rng)),
+                     0.9, 1.0, 0.5 * u(rng));
+    }
+    EventDriven<2> ed(s);
+    State<2> st = s.initial;
+    ed.start(st);
+    std::vector<double> row(ed.series_names().size());
+    ed.series_values(row);
+    const double balance0 = row[energy_balance_column];
+    double worst = 0.0, scale = 0.0;
+    for (double t = s.output_interval; t <= s.duration + 1e-12; t += s.output_interval) {
+        ed.advance(st, t);
+        ed.series_values(row);
+        worst = std::max(worst, std::abs(row[energy_balance_column] - balance0));
+        scale = std::max({scale, std::abs(row[boundary_work_column]), row[6]});
+    }
+    INFO(ed.engine().counts().wall_collisions << " wall collisions; |Δ balance| " << worst
+                                              << " against 𝒲, 𝒟 up to " << scale);
+    CHECK(ed.engine().counts().wall_collisions > 100);
+    CHECK(std::abs(row[boundary_work_column]) > 1.0);
+    // 𝒲 and 𝒟 reach 70 over ~10⁵ collisions, one rounding of ε·70 each: a random walk of
+    // √(10⁵) · 10⁻¹⁴ ≈ 3 × 10⁻¹²; measured 6 × 10⁻¹³.
+    CHECK(worst < 1e-13 * scale);
+}
