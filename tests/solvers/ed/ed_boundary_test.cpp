@@ -16,6 +16,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -562,4 +563,104 @@ TEST_CASE("a rough inelastic gas under a sliding massive lid keeps its energy ba
     // 𝒲 and 𝒟 reach 70 over ~10⁵ collisions, one rounding of ε·70 each: a random walk of
     // √(10⁵) · 10⁻¹⁴ ≈ 3 × 10⁻¹²; measured 6 × 10⁻¹³.
     CHECK(worst < 1e-13 * scale);
+}
+
+namespace {
+
+// A gas between a floor and a massive lid, with a body on a velocity schedule among it, in
+// D dimensions; renumber_every as given.
+template <int D>
+Scene<D> driven_gas(std::int64_t renumber_every) {
+    Scene<D> s;
+    s.box.defined = true;
+    s.box.lower = Vec<D>::Zero();
+    s.box.upper = Vec<D>::Constant(8.0);
+    s.box.periodic.fill(true);
+    s.box.periodic[1] = false;
+    s.box.upper[1] = 12.0;
+    Wall<D> floor;
+    floor.normal = Vec<D>::UnitY();
+    Wall<D> lid;
+    lid.point = 12.0 * Vec<D>::UnitY();
+    lid.normal = -Vec<D>::UnitY();
+    lid.pressure = 0.2;
+    lid.area = D == 2 ? 8.0 : 64.0;
+    lid.mass = 4.0;
+    s.walls = {floor, lid};
+    s.initial.wall_point = {floor.point, lid.point};
+    s.initial.wall_velocity = {Vec<D>::Zero(), Vec<D>::Zero()};
+    s.initial.wall_force = {Vec<D>::Zero(), Vec<D>::Zero()};
+    s.gravity[1] = -0.3;
+    s.law.restitution = 0.95;
+    s.law.friction = 0.2;
+    s.law.tangential_restitution = 0.1;
+    s.ed.renumber_every = renumber_every;
+    s.ed.tc = 1e-3;
+    s.ed.frame_collisions = 0;
+    s.duration = 8.0;
+    s.output_interval = 1.0;
+    Body<D> body;
+    body.velocity.time = {0.0, 2.0, 5.0};
+    body.velocity.value = {Vec<D>::Zero(), Vec<D>::UnitX(), -0.5 * Vec<D>::UnitX()};
+    add_body<D>(s, body);
+    for (int k = 0; k < 2; ++k) {
+        add_grain<D>(s, Vec<D>::Constant(1.0) + Vec<D>::UnitY() * 5.0 + 1.5 * k * Vec<D>::UnitX(),
+                     Vec<D>::Zero(), 1.0, 1.0);
+        s.grains.body.back() = 0;
+    }
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1.5, 1.5);
+    for (int k = 0; k < 40; ++k) {
+        // Rows of 8, one spacing apart, below and above the body's row (y = 6).
+        constexpr std::array<double, 5> rows{1.0, 2.5, 7.0, 8.5, 10.0};
+        Vec<D> x = Vec<D>::Constant(0.75);
+        x[0] += static_cast<double>(k % 8);
+        x[1] = rows[static_cast<std::size_t>(k / 8)];
+        Vec<D> v;
+        for (int a = 0; a < D; ++a) {
+            v[a] = u(rng);
+        }
+        add_grain<D>(s, x, v, 0.8, 1.0);
+    }
+    return s;
+}
+
+template <int D>
+void check_renumbering_bits() {
+    const Scene<D> a = driven_gas<D>(0), b = driven_gas<D>(1);
+    EventDriven<D> ea(a), eb(b);
+    State<D> sa = a.initial, sb = b.initial;
+    ea.start(sa);
+    eb.start(sb);
+    std::vector<double> row(ea.series_names().size());
+    ea.series_values(row);
+    const double balance0 = row[energy_balance_column];
+    for (double t = 1.0; t <= a.duration; t += 1.0) {
+        ea.advance(sa, t);
+        eb.advance(sb, t);
+        for (std::size_t i = 0; i < a.grain_count(); ++i) {
+            REQUIRE(sa.position[i] == sb.position[i]);
+            REQUIRE(sa.velocity[i] == sb.velocity[i]);
+        }
+        CHECK(sa.wall_point[1] == sb.wall_point[1]);
+        CHECK(sa.wall_force[1] == sb.wall_force[1]);
+        CHECK(sa.body_force[0] == sb.body_force[0]);
+        ea.series_values(row);
+        CHECK(row[energy_balance_column] == Approx(balance0).margin(1e-11));
+        // The body's two grains stay 1.5 apart along x.
+        CHECK((unwrapped(a, sa, 1) - unwrapped(a, sa, 0) - 1.5 * Vec<D>::UnitX()).norm() < 1e-13);
+    }
+    INFO(ea.engine().counts().collisions << " collisions, " << ea.engine().counts().wall_collisions
+                                         << " with walls, " << eb.engine().renumberings()
+                                         << " renumberings");
+    CHECK(eb.engine().renumberings() > 5);
+    CHECK(ea.engine().counts().wall_collisions > 50);
+    CHECK(ea.engine().counts().events == eb.engine().counts().events);
+}
+
+} // namespace
+
+TEST_CASE("driven boundaries give the same bits with and without renumbering", "[ed][boundary]") {
+    check_renumbering_bits<2>();
+    check_renumbering_bits<3>();
 }
