@@ -58,11 +58,22 @@ EdEngine<D>::EdEngine(const Scene<D>& scene, const EdModel<D>& model)
             throw SceneError("ed: [[body]] " + std::to_string(b) +
                              ": servo_gain on its force axes (control = \"force\")" + servo_why);
         }
-        throw SceneError("ed: [[body]] " + std::to_string(b) +
-                         ": force-controlled axes with a mass (control = \"force\", mass) are "
-                         "not run by ed: ed runs bodies whose velocity is imposed on every axis "
-                         "(velocity or velocity_schedule) and massive load-controlled walls; md "
-                         "runs massive bodies");
+        // Force and velocity axes mixed: the inverse mass diag(1/M, 0) is not diagonal in a
+        // contact frame, and Walton's tangential law has no closed form there
+        // (docs/theory/ed.md, "Driven boundaries"); smooth collisions need only n·W n.
+        bool mixed = false;
+        for (AxisControl c : body.control) {
+            mixed = mixed || c == AxisControl::velocity;
+        }
+        const bool rough = scene.law.friction > 0.0 && scene.law.tangential_restitution > -1.0;
+        if (mixed && rough) {
+            throw SceneError(
+                "ed: [[body]] " + std::to_string(b) +
+                ": a mass on some axes (control = \"force\") and imposed velocity on "
+                "others needs smooth collisions in ed ([law] friction = 0 or "
+                "tangential_restitution = -1): its anisotropic inverse mass has no "
+                "closed-form rough collision; make every axis a force axis, or run md");
+        }
     }
 }
 
@@ -113,14 +124,32 @@ void EdEngine<D>::start() {
     for (std::size_t i = 0; i < n; ++i) {
         arm_[i] = boundary.arm(i);
     }
+    body_.assign(boundary.bodies(), BodyFlight{});
+    body_first_.assign(boundary.bodies() + 1, 0);
+    body_grains_.clear();
     for (std::size_t b = 0; b < boundary.bodies(); ++b) {
-        const VelocityProgram<D>& program = scene_.bodies[b].velocity;
+        const Body<D>& body = scene_.bodies[b];
+        BodyFlight& f = body_[b];
+        f.velocity = body.velocity.at(0.0);
+        f.acceleration = body.velocity.acceleration(0.0);
+        f.massive = body.any_force_axis(); // massive: the constructor refuses servo axes
+        f.isotropic = f.massive;
+        for (int a = 0; a < D; ++a) {
+            if (body.control[a] == AxisControl::force) {
+                f.acceleration[a] = body.force[a] / body.mass;
+                f.inverse_mass[a] = 1.0 / body.mass;
+            } else {
+                f.isotropic = false;
+            }
+        }
         for (const std::uint32_t i : boundary.grains_of(b)) {
             body_of_[i] = static_cast<std::int32_t>(b);
-            flight_[i].v = program.at(0.0);
-            boundary_acceleration_[i] = program.acceleration(0.0);
+            flight_[i].v = f.velocity;
+            boundary_acceleration_[i] = f.acceleration;
             spin_[i] = zero_spin<D>();
+            body_grains_.push_back(i);
         }
+        body_first_[b + 1] = static_cast<std::uint32_t>(body_grains_.size());
     }
     wall_.assign(scene_.walls.size(), WallFlight{});
     any_massive_wall_ = false;
@@ -220,11 +249,28 @@ void EdEngine<D>::synchronise(double t, State<D>& out) const {
         out.wall_velocity[w] = wall_velocity(w, t);
     }
     for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
-        // Every axis imposed (the constructor refuses force axes): the program's exact values.
-        out.body_displacement[b] = scene_.bodies[b].velocity.displacement(t);
-        out.body_velocity[b] = scene_.bodies[b].velocity.at(t);
+        const BodyFlight& f = body_[b];
+        if (f.massive) {
+            const double tau = t - f.t;
+            out.body_displacement[b] =
+                f.displacement + tau * f.velocity + (0.5 * tau * tau) * f.acceleration;
+            out.body_velocity[b] = f.velocity + tau * f.acceleration;
+        } else {
+            // Imposed on every axis: the program's exact values.
+            out.body_displacement[b] = scene_.bodies[b].velocity.displacement(t);
+            out.body_velocity[b] = scene_.bodies[b].velocity.at(t);
+        }
     }
     out.time = t;
+}
+
+template <int D>
+void EdEngine<D>::advance_body(std::size_t b) {
+    BodyFlight& f = body_[b];
+    const double tau = now_ - f.t;
+    f.displacement += tau * f.velocity + (0.5 * tau * tau) * f.acceleration;
+    f.velocity += tau * f.acceleration;
+    f.t = now_;
 }
 
 template <int D>

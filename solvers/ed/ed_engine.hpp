@@ -48,8 +48,13 @@
 //                velocity. Each grain of the body has the next point of the schedule among its
 //                event candidates (EventKind::breakpoint): there it takes the program's
 //                velocity and the next segment's acceleration, and its counter changes, so that
-//                the partners' events predicted on the old flight become stale. Bodies with
-//                force-controlled axes are refused (SceneError).
+//                the partners' events predicted on the old flight become stale. A massive
+//                body (force axes with a mass M; its velocity axes constant) accelerates at
+//                F_ext/M on its force axes; a collision with one of its grains gives it W P,
+//                W = diag(1/M on force axes, 0 on velocity axes): Walton's law with m_j = M when
+//                every axis is a force axis, a smooth collision through n·W n otherwise (rough
+//                ones refused: SceneError). Then every grain of the body takes the new velocity,
+//                changes its counter and predicts again (O(grains of the body × neighbours)).
 //   walls        a load-controlled wall with a mass M flies s(τ) = s + V τ + (P A/M) τ²/2
 //                along its normal n between collisions (its tangential velocity imposed), so a
 //                grain–wall clearance stays a quadratic; a collision gives it the impulse with
@@ -209,8 +214,11 @@ class EdEngine {
     void predict(std::uint32_t i);
     template <bool Gravity, bool Fixed>
     void advance(std::uint32_t i, double t);
+    // Returns the massive body whose flight the collision changed, or −1.
     template <bool Fixed>
-    void collide(std::uint32_t i, std::uint32_t j);
+    std::int32_t collide(std::uint32_t i, std::uint32_t j);
+    template <bool Lists, bool Gravity, bool Fixed>
+    void body_moved(std::size_t b);
     // Returns whether the wall's flight changed (a massive wall).
     bool collide_wall(std::uint32_t i, std::uint32_t w);
     template <bool Lists, bool Gravity, bool Fixed>
@@ -248,6 +256,19 @@ class EdEngine {
         double inverse_mass = 0.0;                   // 1/M; 0: imposed motion
         double t = 0.0;                              // t_w
     };
+    // A massive body's flight: V(t) = V + a (t − t_b), displacement X + V τ + a τ²/2, a = F_ext/M
+    // on its force axes and 0 on its velocity axes (constant there: a schedule needs every axis
+    // under velocity control); its inverse mass is diag(w), w = 1/M on force axes, 0 elsewhere.
+    struct BodyFlight {
+        Vec<D> displacement = Vec<D>::Zero(); // X at t_b
+        Vec<D> velocity = Vec<D>::Zero();     // V at t_b
+        Vec<D> acceleration = Vec<D>::Zero(); // a
+        Vec<D> inverse_mass = Vec<D>::Zero(); // w
+        double t = 0.0;                       // t_b
+        bool massive = false;                 // some force axis
+        bool isotropic = false;               // every axis a force axis: w = 1/M on all
+    };
+    void advance_body(std::size_t b);
     Vec<D> wall_point(std::uint32_t w, double t) const;
     Vec<D> wall_velocity(std::uint32_t w, double t) const;
 
@@ -284,7 +305,10 @@ class EdEngine {
     std::vector<std::int32_t> body_of_;
     std::vector<Vec<D>> arm_; // (n) r_i about its body's centre (BoundaryMotion::arm)
 
-    std::vector<WallFlight> wall_; // (walls)
+    std::vector<WallFlight> wall_;           // (walls)
+    std::vector<BodyFlight> body_;           // (bodies)
+    std::vector<std::uint32_t> body_first_;  // (bodies + 1) into body_grains_
+    std::vector<std::uint32_t> body_grains_; // the bodies' grains, scene indices
     bool any_massive_wall_ = false;
     std::vector<Vec<D>> wall_impulse_;          // (walls) interval sums
     std::vector<Vec<D>> body_impulse_;          // (bodies)

@@ -92,9 +92,12 @@ void EdEngine<D>::loop(double until) {
                 break;
             }
             advance<Gravity, Fixed>(j, now_);
-            collide<Fixed>(i, j);
+            const std::int32_t moved = collide<Fixed>(i, j);
             if (!Fixed || !fixed_[j]) {
                 predict<Lists, Gravity, Fixed>(j);
+            }
+            if (moved >= 0) {
+                body_moved<Lists, Gravity, Fixed>(static_cast<std::size_t>(moved));
             }
             break;
         }
@@ -361,7 +364,7 @@ void EdEngine<D>::record(std::uint32_t i, std::uint32_t j, const std::array<std:
 
 template <int D>
 template <bool Fixed>
-void EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
+std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     if (Fixed && fixed_[i]) {
         std::swap(i, j); // the free grain first: j is then the body of imposed motion, if any
     }
@@ -392,6 +395,20 @@ void EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     const double gn = std::min(l.dot(fj.v - fi.v), 0.0) / distance;
     ImpactBody<D> bi{fi.v, spin_[i], inverse_mass_[i], inverse_inertia_[i], fi.radius};
     ImpactBody<D> bj{fj.v, spin_[j], inverse_mass_[j], inverse_inertia_[j], fj.radius};
+    // A grain of a massive body: the body's inverse mass W = diag(w) (docs/theory/ed.md,
+    // "Driven boundaries"), isotropic (w = 1/M on every axis: Walton's law with m_j = M and no
+    // rotation) or, with velocity axes, seen along n only (n·W n, smooth collisions).
+    std::int32_t moved = -1;
+    if (Fixed && fixed_j && body_of_[j] >= 0 &&
+        body_[static_cast<std::size_t>(body_of_[j])].massive) {
+        moved = body_of_[j];
+        const BodyFlight& body = body_[static_cast<std::size_t>(moved)];
+        if (body.isotropic) {
+            bj.inverse_mass = body.inverse_mass[0];
+        } else {
+            bj.normal_inverse_mass = n.cwiseProduct(n).dot(body.inverse_mass);
+        }
+    }
     ImpactLaw law = model_.law;
     const double tc = model_.tc;
     if (tc > 0.0 &&
@@ -427,8 +444,16 @@ void EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     } else {
         kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] - before);
         momentum_ -= impact.impulse;
-        // Work of the imposed motion: −P·u_j, u_j the velocity of j's contact point.
-        const Vec<D> uj = fj.v - fj.radius * cross(spin_[j], n);
+        // Work of the imposed motion: −P·u_j, u_j the velocity of j's contact point; for a
+        // massive body −P·(u⁻ + u⁺)/2, its velocity taking W P.
+        Vec<D> uj = fj.v - fj.radius * cross(spin_[j], n);
+        if (moved >= 0) {
+            BodyFlight& body = body_[static_cast<std::size_t>(moved)];
+            advance_body(static_cast<std::size_t>(moved));
+            const Vec<D> dv = body.inverse_mass.cwiseProduct(impact.impulse);
+            body.velocity += dv;
+            uj += 0.5 * dv;
+        }
         boundary_work_ -= impact.impulse.dot(uj);
         if (body_of_[j] >= 0) {
             // The load on j's body: P at j's contact point x_j − R_j n, whose arm about the
@@ -442,6 +467,24 @@ void EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     dissipated_ += impact.dissipated;
     virial_ += l.dot(impact.impulse);
     record(i, j, shift, n, impact);
+    return moved;
+}
+
+template <int D>
+template <bool Lists, bool Gravity, bool Fixed>
+void EdEngine<D>::body_moved(std::size_t b) {
+    // Body b's velocity changed at now_: each of its grains is brought to now_ on its old flight,
+    // takes the body's velocity (one number for all, so they stay rigidly together), changes its
+    // counter (partners' events on the old flight are stale) and predicts again against its
+    // neighbours: O(grains of the body × neighbours) a collision with the body.
+    const Vec<D>& v = body_[b].velocity;
+    for (std::uint32_t k = body_first_[b]; k < body_first_[b + 1]; ++k) {
+        const std::uint32_t i = slot_[body_grains_[k]];
+        advance<Gravity, Fixed>(i, now_);
+        flight_[i].v = v;
+        ++counter_[i];
+        predict<Lists, Gravity, Fixed>(i);
+    }
 }
 
 template <int D>

@@ -8,7 +8,8 @@ namespace grains {
 template <int D>
 EventDriven<D>::EventDriven(const Scene<D>& scene)
     : scene_(scene), model_(make_ed_model(scene)), engine_(scene, model_) {
-    // The engine's constructor refuses what ed does not run (servo axes, massive bodies).
+    // The engine's constructor refuses what ed does not run (servo axes, rough collisions with a
+    // partly massive body).
     if (scene.box.defined) {
         volume_ = 1.0;
         for (int a = 0; a < D; ++a) {

@@ -4,8 +4,9 @@
 // Rigid disks or spheres in exact free flight (straight lines, or parabolas under gravity)
 // between instantaneous binary collisions with e_N, e_T and μ (Walton's model); walls and fixed
 // grains are bodies of infinite mass in imposed motion, rigid bodies of glued grains follow their
-// imposed (constant or piecewise-linear) velocity, and a massive load-controlled wall flies a
-// parabola under P A/M between collisions (docs/theory/ed.md, "Driven boundaries"). The engine
+// imposed (constant or piecewise-linear) velocity or fly as a mass under F_ext on their force
+// axes, and a massive load-controlled wall flies a parabola under P A/M between collisions
+// (docs/theory/ed.md, "Driven boundaries"). The engine
 // (solvers/ed/ed_engine.hpp) takes the events in time order; this class is its Method face: output
 // instants, series, frames and failures.
 //

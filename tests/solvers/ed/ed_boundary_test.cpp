@@ -382,7 +382,8 @@ TEST_CASE("the torque on a body is r × P about its centre", "[ed][boundary]") {
     CHECK(st.position[0] == s.initial.position[0]);
 }
 
-TEST_CASE("ed declines servo axes and massive bodies with the key", "[ed][boundary]") {
+TEST_CASE("ed declines servo axes, and rough collisions with a partly massive body",
+          "[ed][boundary]") {
     Scene<2> s = floor_and_lid(4.0, 5.0, 1.0, 0.0);
     s.walls[1].servo_gain = 2.0;
     add_grain<2>(s, Vec<2>(1.0, 2.0), Vec<2>::Zero(), 1.0, 1.0);
@@ -398,8 +399,14 @@ TEST_CASE("ed declines servo axes and massive bodies with the key", "[ed][bounda
     lid.control = {AxisControl::velocity, AxisControl::force};
     lid.mass = 2.0;
     add_body<2>(b, lid);
-    const std::string massive = cannot_run<2>("ed", b);
-    CHECK(massive.find("ed: [[body]] 0: force-controlled axes with a mass") == 0);
+    CHECK(cannot_run<2>("ed", b).empty()); // smooth: n·W n is all a collision needs
+    b.law.friction = 0.5;
+    b.law.tangential_restitution = 0.0;
+    const std::string mixed = cannot_run<2>("ed", b);
+    CHECK(mixed.find("ed: [[body]] 0: a mass on some axes") == 0);
+    CHECK(mixed.find("[law] friction = 0") != std::string::npos);
+    b.bodies[0].control = {AxisControl::force, AxisControl::force};
+    CHECK(cannot_run<2>("ed", b).empty()); // isotropic: Walton's law with m_j = M
     b.bodies[0].mass = 0.0;
     b.bodies[0].servo_gain = 1.0;
     CHECK(cannot_run<2>("ed", b).find("ed: [[body]] 0: servo_gain") == 0);
@@ -567,8 +574,8 @@ TEST_CASE("a rough inelastic gas under a sliding massive lid keeps its energy ba
 
 namespace {
 
-// A gas between a floor and a massive lid, with a body on a velocity schedule among it, in
-// D dimensions; renumber_every as given.
+// A gas between a floor and a massive lid, with a body on a velocity schedule and a massive
+// one-grain body among it, in D dimensions; renumber_every as given.
 template <int D>
 Scene<D> driven_gas(std::int64_t renumber_every) {
     Scene<D> s;
@@ -608,6 +615,16 @@ Scene<D> driven_gas(std::int64_t renumber_every) {
                      Vec<D>::Zero(), 1.0, 1.0);
         s.grains.body.back() = 0;
     }
+    // A heavy grain, a massive body on every axis, no external force (bodies pass through
+    // walls: under its weight it would leave through the floor), launched up into the gas.
+    Body<D> heavy;
+    heavy.control.fill(AxisControl::force);
+    heavy.mass = 3.0;
+    heavy.velocity.constant = 0.5 * Vec<D>::UnitX() + 0.7 * Vec<D>::UnitY();
+    add_body<D>(s, heavy);
+    add_grain<D>(s, Vec<D>::Constant(0.75) + Vec<D>::UnitX() * 4.25 + Vec<D>::UnitY() * 3.75,
+                 Vec<D>::UnitX(), 1.0, 1.0);
+    s.grains.body.back() = 1;
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> u(-1.5, 1.5);
     for (int k = 0; k < 40; ++k) {
@@ -645,6 +662,7 @@ void check_renumbering_bits() {
         CHECK(sa.wall_point[1] == sb.wall_point[1]);
         CHECK(sa.wall_force[1] == sb.wall_force[1]);
         CHECK(sa.body_force[0] == sb.body_force[0]);
+        CHECK(sa.body_velocity[1] == sb.body_velocity[1]);
         ea.series_values(row);
         CHECK(row[energy_balance_column] == Approx(balance0).margin(1e-11));
         // The body's two grains stay 1.5 apart along x.
@@ -656,6 +674,7 @@ void check_renumbering_bits() {
     CHECK(eb.engine().renumberings() > 5);
     CHECK(ea.engine().counts().wall_collisions > 50);
     CHECK(ea.engine().counts().events == eb.engine().counts().events);
+    CHECK(sa.body_velocity[1] != a.bodies[1].velocity.constant); // the heavy grain was hit
 }
 
 } // namespace
@@ -663,4 +682,173 @@ void check_renumbering_bits() {
 TEST_CASE("driven boundaries give the same bits with and without renumbering", "[ed][boundary]") {
     check_renumbering_bits<2>();
     check_renumbering_bits<3>();
+}
+
+namespace {
+
+// A smooth elastic gas of 30 disks in a periodic box; grain 0 has diameter 1.5 and is, if
+// `body`, a massive body of one grain (every axis a force axis, no force) of its own mass.
+Scene<2> gas_with_heavy_grain(bool body, double friction) {
+    Scene<2> s;
+    s.box.defined = true;
+    s.box.lower = Vec<2>::Zero();
+    s.box.upper = Vec<2>(12.0, 12.0);
+    s.box.periodic = {true, true};
+    s.duration = 10.0;
+    s.output_interval = 0.5;
+    s.law.restitution = friction > 0.0 ? 0.9 : 1.0;
+    s.law.friction = friction;
+    s.law.tangential_restitution = friction > 0.0 ? 0.2 : -1.0;
+    s.ed.frame_collisions = 0;
+    add_grain<2>(s, Vec<2>(6.0, 6.0), Vec<2>(0.2, -0.1), 1.5, 3.0);
+    std::mt19937_64 rng(9);
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    for (int k = 0; k < 30; ++k) {
+        const Vec<2> x(1.0 + 2.0 * (k % 6), 1.0 + 2.0 * (k / 6) + (k / 6 >= 3 ? 2.0 : 0.0));
+        add_grain<2>(s, x, Vec<2>(u(rng), u(rng)), 0.8, 1.0);
+    }
+    if (body) {
+        s.grains.body[0] = 0;
+        Body<2> heavy;
+        heavy.control = {AxisControl::force, AxisControl::force};
+        heavy.mass = s.grains.mass[0];
+        heavy.velocity.constant = s.initial.velocity[0];
+        add_body<2>(s, heavy);
+    }
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("a massive body of one grain is a free grain that does not turn", "[ed][boundary]") {
+    // Smooth collisions never turn a grain: the body (W = I/M) and a free grain of mass M
+    // collide by the same numbers, so the two runs agree.
+    const Scene<2> a = gas_with_heavy_grain(/*body=*/true, 0.0);
+    const Scene<2> b = gas_with_heavy_grain(/*body=*/false, 0.0);
+    EventDriven<2> ea(a), eb(b);
+    State<2> sa = a.initial, sb = b.initial;
+    ea.start(sa);
+    eb.start(sb);
+    double worst = 0.0, worst_load = 0.0;
+    Vec<2> v_before = sa.body_velocity[0];
+    for (double t = a.output_interval; t <= a.duration + 1e-12; t += a.output_interval) {
+        ea.advance(sa, t);
+        eb.advance(sb, t);
+        for (std::size_t i = 0; i < a.grain_count(); ++i) {
+            worst = std::max({worst, (unwrapped(a, sa, i) - unwrapped(b, sb, i)).norm(),
+                              (sa.velocity[i] - sb.velocity[i]).norm()});
+        }
+        CHECK((sa.body_displacement[0] - (unwrapped(a, sa, 0) - a.initial.position[0])).norm() <
+              1e-12);
+        CHECK(sa.body_velocity[0] == sa.velocity[0]);
+        // The body's momentum balance: M ΔV = F Δt (its load, no external force).
+        worst_load = std::max(worst_load, (a.bodies[0].mass * (sa.body_velocity[0] - v_before) -
+                                           sa.body_force[0] * a.output_interval)
+                                              .norm());
+        v_before = sa.body_velocity[0];
+    }
+    INFO(ea.engine().counts().collisions << " collisions; worst " << worst << ", load "
+                                         << worst_load);
+    CHECK(ea.engine().counts().collisions > 100);
+    CHECK(ea.engine().counts().collisions == eb.engine().counts().collisions);
+    CHECK(worst < 1e-12);
+    CHECK(worst_load < 1e-12);
+}
+
+TEST_CASE("a rough gas with a massive body conserves momentum and its energy balance",
+          "[ed][boundary]") {
+    // Isotropic W = I/M with friction: Walton's law with m_j = M and no rotation of the body.
+    // No walls, no gravity: Σ m v of the gas + M V of the body is conserved.
+    const Scene<2> s = gas_with_heavy_grain(/*body=*/true, 0.4);
+    EventDriven<2> ed(s);
+    State<2> st = s.initial;
+    ed.start(st);
+    const double M = s.bodies[0].mass;
+    auto momentum = [&] {
+        Vec<2> p = M * st.body_velocity[0];
+        for (std::size_t i = 1; i < s.grain_count(); ++i) {
+            p += s.grains.mass[i] * st.velocity[i];
+        }
+        return p;
+    };
+    const Vec<2> p0 = momentum();
+    std::vector<double> row(ed.series_names().size());
+    ed.series_values(row);
+    const double balance0 = row[energy_balance_column];
+    double worst_p = 0.0, worst_e = 0.0;
+    for (double t = s.output_interval; t <= s.duration + 1e-12; t += s.output_interval) {
+        ed.advance(st, t);
+        worst_p = std::max(worst_p, (momentum() - p0).norm());
+        ed.series_values(row);
+        worst_e = std::max(worst_e, std::abs(row[energy_balance_column] - balance0));
+    }
+    INFO(ed.engine().counts().collisions << " collisions; momentum " << worst_p << ", balance "
+                                         << worst_e << ", dissipated " << row[6]);
+    CHECK(ed.engine().counts().collisions > 50);
+    CHECK(row[6] > 1.0);
+    CHECK(worst_p < 1e-12);
+    CHECK(worst_e < 1e-12);
+}
+
+TEST_CASE("a lid of glued grains, massive along its normal, on an elastic gas", "[ed][boundary]") {
+    // control = [velocity, force]: the lid slides at 0.3 across and responds along y to
+    // F_ext = −P A and the gas (smooth collisions, n·W n = n_y²/M). Each interval is its
+    // momentum balance, M ΔV_y = (F_ext + F) Δt, to round-off; its grains stay rigid.
+    const double width = 10.0, height = 12.0, P = 0.3, M = 6.0;
+    Scene<2> s = floor_and_lid(width, height + 5.0, P, M);
+    s.walls.pop_back(); // the lid is the body
+    s.initial.wall_point.pop_back();
+    s.initial.wall_velocity.pop_back();
+    s.initial.wall_force.pop_back();
+    s.duration = 60.0;
+    s.output_interval = 1.0;
+    Body<2> lid;
+    lid.control = {AxisControl::velocity, AxisControl::force};
+    lid.velocity.constant = Vec<2>(0.3, 0.0);
+    lid.force = Vec<2>(0.0, -P * width);
+    lid.mass = M;
+    add_body<2>(s, lid);
+    for (int k = 0; k < 10; ++k) {
+        add_grain<2>(s, Vec<2>(0.5 + k, height), Vec<2>::Zero(), 1.0, 1.0);
+        s.grains.body.back() = 0;
+    }
+    std::mt19937_64 rng(21);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    for (int k = 0; k < 40; ++k) {
+        add_grain<2>(s, Vec<2>(1.0 + 2.0 * (k % 5), 1.0 + 1.25 * (k / 5)),
+                     Vec<2>(gauss(rng), gauss(rng)), 0.8, 1.0);
+    }
+    EventDriven<2> ed(s);
+    State<2> st = s.initial;
+    ed.start(st);
+    std::vector<double> row(ed.series_names().size());
+    ed.series_values(row);
+    const double balance0 = row[energy_balance_column];
+    double worst_momentum = 0.0, worst_rigid = 0.0, worst_e = 0.0, worst_slide = 0.0;
+    double v_before = 0.0;
+    for (double t = s.output_interval; t <= s.duration + 1e-12; t += s.output_interval) {
+        ed.advance(st, t);
+        const double V = st.body_velocity[0].y();
+        worst_momentum = std::max(
+            worst_momentum, std::abs(M * (V - v_before) -
+                                     (lid.force.y() + st.body_force[0].y()) * s.output_interval));
+        v_before = V;
+        worst_slide = std::max(worst_slide, std::abs(st.body_velocity[0].x() - 0.3));
+        for (std::size_t k = 1; k < 10; ++k) {
+            const Vec<2> gap = unwrapped(s, st, k) - unwrapped(s, st, 0);
+            worst_rigid = std::max(worst_rigid, (gap - Vec<2>(static_cast<double>(k), 0.0)).norm());
+        }
+        ed.series_values(row);
+        worst_e = std::max(worst_e, std::abs(row[energy_balance_column] - balance0));
+    }
+    INFO(ed.engine().counts().collisions << " collisions; lid at " << st.body_displacement[0].y()
+                                         << "; momentum " << worst_momentum << ", rigidity "
+                                         << worst_rigid << ", balance " << worst_e);
+    CHECK(ed.engine().counts().collisions > 500);
+    // The gas (n T ≈ 0.33 at the start) lifts the lid a little against P = 0.3.
+    CHECK(std::abs(st.body_displacement[0].y()) > 0.1);
+    CHECK(worst_momentum < 1e-12);
+    CHECK(worst_slide == 0.0);
+    CHECK(worst_rigid < 1e-12);
+    CHECK(worst_e < 1e-11);
 }
