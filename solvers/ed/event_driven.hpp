@@ -21,7 +21,7 @@
 // with force = impulse / Δt_interval: summed over a complete interval, Σ ℓ ⊗ force / V is the
 // collisional stress of that interval. status is 1 (sticking branch) or 2 (sliding). Each frame
 // also holds `collisions`, the grain–grain and grain–wall collisions of each grain since the
-// start (uint32, fixed grains 0).
+// start (uint32; 0 for fixed grains and the grains of bodies).
 //
 // Loads (State::wall_force, body_force, body_torque): the momentum the grains gave each wall and
 // body over the last output interval divided by its length.
