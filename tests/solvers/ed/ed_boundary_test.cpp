@@ -577,7 +577,7 @@ namespace {
 // A gas between a floor and a massive lid, with a body on a velocity schedule and a massive
 // one-grain body among it, in D dimensions; renumber_every as given.
 template <int D>
-Scene<D> driven_gas(std::int64_t renumber_every) {
+Scene<D> driven_gas(std::int64_t renumber_every, bool lists) {
     Scene<D> s;
     s.box.defined = true;
     s.box.lower = Vec<D>::Zero();
@@ -602,6 +602,7 @@ Scene<D> driven_gas(std::int64_t renumber_every) {
     s.law.friction = 0.2;
     s.law.tangential_restitution = 0.1;
     s.ed.renumber_every = renumber_every;
+    s.ed.neighbours = lists ? EdNeighbours::lists : EdNeighbours::cells;
     s.ed.tc = 1e-3;
     s.ed.frame_collisions = 0;
     s.duration = 8.0;
@@ -643,8 +644,8 @@ Scene<D> driven_gas(std::int64_t renumber_every) {
 }
 
 template <int D>
-void check_renumbering_bits() {
-    const Scene<D> a = driven_gas<D>(0), b = driven_gas<D>(1);
+void check_renumbering_bits(bool lists) {
+    const Scene<D> a = driven_gas<D>(0, lists), b = driven_gas<D>(1, lists);
     EventDriven<D> ea(a), eb(b);
     State<D> sa = a.initial, sb = b.initial;
     ea.start(sa);
@@ -668,9 +669,9 @@ void check_renumbering_bits() {
         // The body's two grains stay 1.5 apart along x.
         CHECK((unwrapped(a, sa, 1) - unwrapped(a, sa, 0) - 1.5 * Vec<D>::UnitX()).norm() < 1e-13);
     }
-    INFO(ea.engine().counts().collisions << " collisions, " << ea.engine().counts().wall_collisions
-                                         << " with walls, " << eb.engine().renumberings()
-                                         << " renumberings");
+    INFO((lists ? "lists: " : "cells: ") << ea.engine().counts().collisions << " collisions, "
+                                         << ea.engine().counts().wall_collisions << " with walls, "
+                                         << eb.engine().renumberings() << " renumberings");
     CHECK(eb.engine().renumberings() > 5);
     CHECK(ea.engine().counts().wall_collisions > 50);
     CHECK(ea.engine().counts().events == eb.engine().counts().events);
@@ -679,9 +680,12 @@ void check_renumbering_bits() {
 
 } // namespace
 
-TEST_CASE("driven boundaries give the same bits with and without renumbering", "[ed][boundary]") {
-    check_renumbering_bits<2>();
-    check_renumbering_bits<3>();
+TEST_CASE("driven boundaries give the same bits with and without renumbering, cells and lists",
+          "[ed][boundary]") {
+    for (const bool lists : {false, true}) {
+        check_renumbering_bits<2>(lists);
+        check_renumbering_bits<3>(lists);
+    }
 }
 
 namespace {
