@@ -1,5 +1,6 @@
 #include "solvers/ed/event_driven.hpp"
 
+#include "core/boundary_motion.hpp"
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
 

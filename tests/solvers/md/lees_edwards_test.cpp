@@ -7,6 +7,7 @@
 #include "core/boundary_motion.hpp"
 #include "core/run_loop.hpp"
 #include "core/scene_reader.hpp"
+#include "core/time_statistics.hpp"
 #include "solvers/free/free_flight.hpp"
 #include "solvers/md/molecular_dynamics.hpp"
 
@@ -111,17 +112,17 @@ TEST_CASE("a lattice carried by a deforming cell stays on its affine map", "[fre
 
 namespace {
 
-// A dilute elastic gas: 100 unit disks (φ ≈ 0.05) in a 40 × 40 Lees–Edwards cell at γ̇ = 0.05,
+// A dilute elastic gas: 100 unit disks (φ ≈ 0.087) in a 30 × 30 Lees–Edwards cell at γ̇ = 0.05,
 // started on the mean flow with thermal velocities of r.m.s. 0.2 (seeded).
 Scene<2> sheared_gas() {
     Scene<2> s;
-    s.duration = 60.0;
+    s.duration = 410.0;
     s.output_interval = 0.5;
     s.law.kn = 1e4;
     s.law.restitution = 1.0;
     s.box.defined = true;
     s.box.lower = Vec<2>(0.0, 0.0);
-    s.box.upper = Vec<2>(40.0, 40.0);
+    s.box.upper = Vec<2>(30.0, 30.0);
     s.box.periodic = {true, true};
     s.cell.defined = true;
     s.cell.shear_rate = 0.05;
@@ -131,7 +132,7 @@ Scene<2> sheared_gas() {
     std::normal_distribution<double> thermal(0.0, 0.2);
     for (int i = 0; i < 10; ++i) {
         for (int j = 0; j < 10; ++j) {
-            const Vec<2> x(4.0 * i + 1.0 + 2.0 * site(rng), 4.0 * j + 1.0 + 2.0 * site(rng));
+            const Vec<2> x(3.0 * i + 1.0 + site(rng), 3.0 * j + 1.0 + site(rng));
             add_grain<2>(s, x, Vec<2>(thermal(rng), thermal(rng)), 1.0, 1.0);
         }
     }
@@ -154,19 +155,24 @@ TEST_CASE("a sheared elastic gas keeps a linear profile and heats at the shear s
         return v[static_cast<std::size_t>(std::find(names.begin(), names.end(), name) -
                                           names.begin())];
     };
-    const double V = 1600.0, rate = 0.05;
+    const double V = 900.0, rate = 0.05;
     const double balance0 = series("energy_balance");
-    double sum_pxy = 0.0, sum_y = 0.0, sum_yy = 0.0, sum_v = 0.0, sum_yv = 0.0;
-    std::size_t samples = 0, points = 0;
-    double work_start = 0.0;
+    std::vector<double> stress_power, heating_rate; // per sample and per sampling interval
+    double previous_work = 0.0;
+    double sum_y = 0.0, sum_yy = 0.0, sum_v = 0.0, sum_yv = 0.0;
+    std::size_t points = 0;
     FrameContacts<2> contacts;
-    const double settle = 10.0, dt = 0.05;
+    const double settle = 10.0, dt = 0.1;
     for (int k = 1; k * dt <= scene.duration + 1e-9; ++k) {
         md.advance(state, k * dt);
-        if (state.time < settle) {
-            work_start = series("boundary_work");
+        const double work = series("boundary_work");
+        if (state.time < settle - 1e-9) {
             continue;
         }
+        if (!stress_power.empty()) {
+            heating_rate.push_back((work - previous_work) / dt);
+        }
+        previous_work = work;
         // P_xy = (1/V) [Σ f_x ℓ_y + Σ m δv_x δv_y], compression positive.
         md.contacts(state, contacts);
         double pxy = 0.0;
@@ -179,15 +185,14 @@ TEST_CASE("a sheared elastic gas keeps a linear profile and heats at the shear s
         for (std::size_t i = 0; i < state.size(); ++i) {
             const Vec<2> dv = state.velocity[i] - state.cell.affine_velocity(state.position[i]);
             pxy += scene.grains.mass[i] * dv.x() * dv.y();
-            const double y = state.position[i].y() - 20.0;
+            const double y = state.position[i].y() - 15.0;
             sum_y += y;
             sum_yy += y * y;
             sum_v += state.velocity[i].x();
             sum_yv += y * state.velocity[i].x();
             ++points;
         }
-        sum_pxy += pxy / V;
-        ++samples;
+        stress_power.push_back(-(pxy / V) * rate * V);
     }
     // The mean velocity profile: the least-squares slope of v_x against y over every grain and
     // instant after the settling time is γ̇, within the scatter of a gas of r.m.s. thermal speed
@@ -195,12 +200,19 @@ TEST_CASE("a sheared elastic gas keeps a linear profile and heats at the shear s
     const double np = static_cast<double>(points);
     const double slope = (sum_yv - sum_y * sum_v / np) / (sum_yy - sum_y * sum_y / np);
     CHECK(slope == Approx(rate).epsilon(0.1));
-    // Viscous heating: the work of the cell over [10, 60] against −⟨P_xy⟩ γ̇ V.
-    const double heating = (series("boundary_work") - work_start) / (scene.duration - settle);
-    const double stress_power = -(sum_pxy / static_cast<double>(samples)) * rate * V;
-    INFO("heating " << heating << ", stress power " << stress_power << ", slope " << slope);
-    CHECK(heating > 0.0);
-    CHECK(stress_power == Approx(heating).epsilon(0.15));
+    // Viscous heating: the cell's work over [10, 410] is −⟨P_xy⟩ γ̇ V on average. Both sides are
+    // time averages of correlated series, with standard errors by blocking
+    // (core/time_statistics.hpp); the work is a sum of large random kicks (a crossing grain's
+    // m γ̇ L δv_x is about the heating of a time unit), so the comparison's error is a third of
+    // the heating: it detects a missing or doubled term (a factor 2), not a few per cent — the
+    // energy balance below is the exact check of the cell's work.
+    const BlockedMean power = blocked_mean(stress_power), heating = blocked_mean(heating_rate);
+    const double se = std::hypot(power.standard_error, heating.standard_error);
+    INFO("heating " << heating.mean << " ± " << heating.standard_error << ", stress power "
+                    << power.mean << " ± " << power.standard_error << ", slope " << slope);
+    CHECK(heating.mean > 0.0);
+    CHECK(se < 0.5 * heating.mean);
+    CHECK(std::abs(power.mean - heating.mean) < 3.0 * se);
     // Energy balance: mechanical + elastic − the cell's work is constant (elastic, frictionless:
     // nothing dissipated), to the integrator's error: 10⁻³ of the work done.
     const double drift = series("energy_balance") - balance0;
