@@ -8,6 +8,14 @@
 // belongs to its grain's component. An optional per-contact mask keeps only some contacts (the
 // active ones, the cohesive bonds); a contact outside the mask belongs to no component.
 //
+// The driven boundary (core/boundary.hpp) may couple grains (ComponentCoupling): a rigid body or
+// a load-controlled wall that moves under its contacts' load carries an impulse from one of its
+// contacts to all the others, so it is a node of the sets, joined by each of its contacts, and
+// the grains of such a body are in its component. A body whose motion is wholly imposed is like
+// a wall: its contacts join nothing, and belong to the component of their other grain (two
+// boundary grains never touch: core/verlet_list.hpp); its grains are components of their own,
+// with no contacts.
+//
 // Algorithm: disjoint sets (boost::disjoint_sets, union by rank and full path compression) over
 // the grains, one union per grain–grain contact in the mask, in contact order; O(contacts · α(n))
 // and no graph needed, so it runs on the flat key list without building ContactNetwork::graph().
@@ -53,16 +61,27 @@ struct ContactComponents {
     std::vector<std::uint32_t> scratch_rank;   // (grains) disjoint-set rank, then root label
 };
 
+// Which boundary bodies carry impulses between their contacts; empty spans: none (grains couple
+// through grain–grain contacts only, walls never).
+struct ComponentCoupling {
+    std::span<const std::int32_t> grain_body; // (grains) rigid body of each grain, or −1
+    std::span<const std::uint8_t> body_moves; // (bodies) 1: moved by its contacts' load
+    std::span<const std::uint8_t> wall_moves; // (walls) 1: moved by its contacts' load
+};
+
 // Components of grains 0 … grain_count − 1 through the grain–grain contacts among `keys` (key j ≥
-// grain_count is a wall) whose mask entry is nonzero; an empty mask keeps every contact.
-// Throws std::invalid_argument if the mask is neither empty nor one entry per contact.
+// grain_count is a wall) whose mask entry is nonzero, and through the moving boundary bodies of
+// `coupling`; an empty mask keeps every contact. Throws std::invalid_argument if the mask is
+// neither empty nor one entry per contact, or a coupling span has the wrong size.
 void find_components(std::span<const ContactKey> keys, std::size_t grain_count,
-                     ContactComponents& out, std::span<const std::uint8_t> mask = {});
+                     ContactComponents& out, std::span<const std::uint8_t> mask = {},
+                     const ComponentCoupling& coupling = {});
 
 template <int D>
 void find_components(const ContactNetwork<D>& network, ContactComponents& out,
-                     std::span<const std::uint8_t> mask = {}) {
-    find_components(network.keys(), network.grain_count(), out, mask);
+                     std::span<const std::uint8_t> mask = {},
+                     const ComponentCoupling& coupling = {}) {
+    find_components(network.keys(), network.grain_count(), out, mask, coupling);
 }
 
 } // namespace grains

@@ -57,6 +57,28 @@ TEST_CASE("two clusters on the same wall stay separate", "[core][components]") {
     CHECK_FALSE(net.graph_is_built());
 }
 
+TEST_CASE("a moving wall or body joins its contacts, an imposed one does not",
+          "[core][components]") {
+    // Grains 0 … 7, walls 0 (key 8) and 1 (key 9). Grains 0, 1 are body 0, grains 2, 3 body 1.
+    // Grain 4 touches grain 0, grain 5 touches grain 1 (key (1, 5)) and grain 3 is key (3, 6)'s
+    // first grain; grains 6, 7 each touch wall 1.
+    const std::vector<ContactKey> keys{key(0, 4), key(1, 5), key(3, 6), key(6, 9), key(7, 9)};
+    const std::vector<std::int32_t> grain_body{0, 0, 1, 1, -1, -1, -1, -1};
+    ContactComponents cc;
+    SECTION("body 0 and wall 1 move, body 1 is imposed") {
+        const std::vector<std::uint8_t> bodies{1, 0}, walls{0, 1};
+        find_components(keys, 8, cc, {}, {grain_body, bodies, walls});
+        // {0, 1, 4, 5} through body 0; {2}, {3} alone; {6, 7} through wall 1.
+        CHECK(cc.grain_component == std::vector<std::uint32_t>{0, 0, 1, 2, 0, 0, 3, 3});
+        // (3, 6) belongs to grain 6's component: grain 3 is no node.
+        CHECK(cc.contact_component == std::vector<std::int32_t>{0, 0, 3, 3, 3});
+    }
+    SECTION("no coupling: walls and bodies join nothing but grains") {
+        find_components(keys, 8, cc);
+        CHECK(cc.grain_component == std::vector<std::uint32_t>{0, 1, 2, 3, 0, 1, 3, 4});
+    }
+}
+
 TEST_CASE("components are numbered by their smallest grain", "[core][components]") {
     // {1, 4} is found first in contact order, but {0, 3} holds grain 0: it is component 0.
     const std::vector<ContactKey> keys{key(0, 3), key(1, 4)};
