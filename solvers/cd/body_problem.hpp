@@ -16,6 +16,19 @@
 //
 // So U = W̃ r + q̃ with W̃ = S ∘ (H M⁻¹ Hᵀ) never formed: velocity(c) reads the four body
 // velocities, apply(c, Δr) writes them. The diagonal blocks W̃_cc are formed once per step.
+//
+// The driven boundary (docs/theory/cd.md, "Driven boundaries"). A rigid body with a force axis
+// and a load-controlled wall are the slots n, n + 1, … after the n grains: they translate only
+// (ω = 0, no lever arm), with a D × D compliance C_s in place of 1/m:
+//     body   C_s = diag(c_a) over its force axes (0 on velocity axes),
+//     wall   C_s = c n nᵀ (its tangential velocity imposed),
+// c = LoadResponse::compliance(Δt) (1/(g_p Δt) for a servo, 1/M for a mass), and v_free of the
+// slot is LoadResponse::free_velocity on those axes, the imposed velocity on the others. Such a
+// slot is always the second body j of its contacts (the contact is turned round when its grain
+// was the first: both bodies exchanged and F_c → −F_c leave u_c, r_c and W̃_cc unchanged), so
+// that i is always a grain and the grain–grain path of apply() pays one comparison, as it did
+// for walls. A body whose motion is wholly imposed is not a slot: its contacts are wall-like
+// (j = no_body), the contact point moving with the body's velocity over the step.
 #include "solvers/cd/coulomb_local.hpp"
 
 #include <cstdint>
@@ -29,10 +42,12 @@ template <int D>
 struct BodyProblem {
     static constexpr std::uint32_t no_body = std::numeric_limits<std::uint32_t>::max();
 
-    // Bodies (grains), by grain index.
-    std::vector<Vec<D>> v, v_free; // velocity now, and with no percussion
-    std::vector<Spin<D>> w, w_free;
-    std::vector<double> inverse_mass, inverse_inertia;
+    // Bodies: the grains by grain index, then the driven boundary's slots (n + s).
+    std::vector<Vec<D>> v, v_free;  // (n + slots) velocity now, and with no percussion
+    std::vector<Spin<D>> w, w_free; // (n + slots) zero for slots
+    std::vector<double> inverse_mass, inverse_inertia; // (n + slots) zero for slots
+    std::uint32_t grains = 0;                          // n: the first slot
+    std::vector<Block<D>> compliance;                  // (slots) C_s
 
     // Active contacts, by problem index.
     std::vector<std::uint32_t> i, j; // j = no_body for a wall
@@ -79,9 +94,11 @@ struct BodyProblem {
         const std::uint32_t a = i[c], b = j[c];
         v[a] -= inverse_mass[a] * P;
         w[a] -= inverse_inertia[a] * cross(arm_i[c], P);
-        if (b != no_body) {
+        if (b < grains) {
             v[b] += inverse_mass[b] * P;
             w[b] += inverse_inertia[b] * cross(arm_j[c], P);
+        } else if (b != no_body) {
+            v[b] += compliance[b - grains] * P;
         }
     }
 
@@ -96,8 +113,8 @@ struct BodyProblem {
         }
     }
 
-    // W_cc = F (K_i + K_j) Fᵀ with K_b = I/m_b + [a_b]×ᵀ[a_b]×/I_b (3D), I/m_b + a⊥a⊥ᵀ/I_b (2D):
-    // the response of u_c to r_c alone.
+    // W_cc = F (K_i + K_j) Fᵀ with K_b = I/m_b + [a_b]×ᵀ[a_b]×/I_b (3D), I/m_b + a⊥a⊥ᵀ/I_b (2D),
+    // K_s = C_s for a slot: the response of u_c to r_c alone.
     Block<D> contact_delassus(std::uint32_t c) const {
         Block<D> K = Block<D>::Zero();
         auto add = [&K](double im, double ii, const Vec<D>& a) {
@@ -110,8 +127,10 @@ struct BodyProblem {
             }
         };
         add(inverse_mass[i[c]], inverse_inertia[i[c]], arm_i[c]);
-        if (j[c] != no_body) {
+        if (j[c] < grains) {
             add(inverse_mass[j[c]], inverse_inertia[j[c]], arm_j[c]);
+        } else if (j[c] != no_body) {
+            K += compliance[j[c] - grains];
         }
         return frame[c] * K * frame[c].transpose();
     }

@@ -26,13 +26,15 @@ template <int D>
 ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
     : scene_(scene), nominal_dt_(scene.cd.timestep), dt_(scene.cd.timestep), theta_(scene.cd.theta),
       list_(scene,
-            scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : default_skin(scene)) {
+            scene.cd.detection_distance > 0.0 ? scene.cd.detection_distance : default_skin(scene)),
+      boundary_(scene) {
     if (!(dt_ > 0.0)) {
         throw SceneError("cd: [cd] timestep is required (a fixed step > 0)");
     }
-    if (!scene.bodies.empty() || BoundaryMotion<D>(scene).any_load_control()) {
-        throw SceneError("cd: rigid bodies ([[body]]) and load-controlled walls are not run by "
-                         "cd in this build");
+    if (!scene.cd.fclib_dump.empty() && boundary_.any_load_control()) {
+        throw SceneError("cd: [cd] fclib_dump writes grains and fixed walls only; this scene has a "
+                         "force-controlled body axis or a load-controlled wall, whose compliance "
+                         "an FCLib problem of this build does not carry");
     }
     const StepChoice grid = step_dividing(scene.output_interval, dt_);
     if (grid.adjusted) {
@@ -74,14 +76,45 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
                            "cohesion_force and cohesion_range");
     }
     const std::size_t n = scene.grain_count();
-    problem_.v.assign(n, Vec<D>::Zero());
-    problem_.v_free.assign(n, Vec<D>::Zero());
-    problem_.w.assign(n, zero_spin<D>());
-    problem_.w_free.assign(n, zero_spin<D>());
-    problem_.inverse_mass.resize(n);
-    problem_.inverse_inertia.resize(n);
+    // Slots of the driven boundary after the grains: the bodies with a force axis, then the
+    // load-controlled walls.
+    constexpr std::uint32_t no_body = cd::BodyProblem<D>::no_body;
+    std::size_t slots = 0;
+    body_moves_.assign(scene.bodies.size(), 0);
+    std::vector<std::uint32_t> body_node(scene.bodies.size(), no_body);
+    for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
+        if (scene.bodies[b].any_force_axis()) {
+            body_moves_[b] = 1;
+            body_node[b] = static_cast<std::uint32_t>(n + slots++);
+        }
+    }
+    wall_moves_.assign(scene.walls.size(), 0);
+    wall_node_.assign(scene.walls.size(), no_body);
+    for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+        if (scene.walls[w].load_controlled()) {
+            wall_moves_[w] = 1;
+            wall_node_[w] = static_cast<std::uint32_t>(n + slots++);
+        }
+    }
+    node_.resize(n);
+    in_body_.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
-        const bool fixed = scene.grains.fixed[i] != 0;
+        const std::int32_t b = scene.grains.body.empty() ? -1 : scene.grains.body[i];
+        in_body_[i] = b >= 0;
+        node_[i] = b >= 0 ? body_node[static_cast<std::size_t>(b)] : static_cast<std::uint32_t>(i);
+    }
+    problem_.grains = static_cast<std::uint32_t>(n);
+    problem_.compliance.assign(slots, cd::Block<D>::Zero());
+    slot_velocity_.assign(slots, Vec<D>::Zero());
+    problem_.v.assign(n + slots, Vec<D>::Zero());
+    problem_.v_free.assign(n + slots, Vec<D>::Zero());
+    problem_.w.assign(n + slots, zero_spin<D>());
+    problem_.w_free.assign(n + slots, zero_spin<D>());
+    problem_.inverse_mass.assign(n + slots, 0.0);
+    problem_.inverse_inertia.assign(n + slots, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        // A grain of a rigid body moves with its body: no response of its own.
+        const bool fixed = scene.boundary_grain(i);
         problem_.inverse_mass[i] = fixed ? 0.0 : 1.0 / scene.grains.mass[i];
         problem_.inverse_inertia[i] = fixed ? 0.0 : 1.0 / scene.grains.inertia[i];
     }
@@ -99,7 +132,8 @@ template <int D>
 void ContactDynamics<D>::start(State<D>& state) {
     step_ = 0;
     state.time = 0.0;
-    BoundaryMotion<D>(scene_).start(state);
+    boundary_.start(state);
+    wall_shift_.assign(scene_.walls.size(), 0.0);
     positions_ = state.position;
     list_.rebuild(positions_, state);
     state.position = positions_;
@@ -125,6 +159,8 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
         step(state, k == steps.count ? until : start + static_cast<double>(k) * dt_);
         this->tick_progress(state.time);
     }
+    // The loads are read at output instants only: formed from the last step's percussions.
+    boundary_loads(state);
 }
 
 template <int D>
@@ -157,6 +193,7 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
             free ? Vec<D>(state.velocity[i] + dt_ * scene_.gravity) : state.velocity[i];
         problem_.w_free[i] = state.angular_velocity[i];
     }
+    free_boundary(state, time);
     // 2–3. Active contacts and their problem, solved by component.
     assemble(state);
     ++step_;
@@ -168,6 +205,9 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
     // 4. θ-scheme update of positions, orientations, velocities.
     double max2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
+        if (in_body_[i]) {
+            continue; // moved with its body (move_boundary)
+        }
         const Vec<D> v_theta = (1.0 - theta_) * state.velocity[i] + theta_ * problem_.v[i];
         const Spin<D> w_theta = (1.0 - theta_) * state.angular_velocity[i] + theta_ * problem_.w[i];
         state.position[i] += dt_ * v_theta;
@@ -176,16 +216,160 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
         state.angular_velocity[i] = problem_.w[i];
         max2 = std::max(max2, (state.position[i] - list_.reference()[i]).squaredNorm());
     }
+    move_boundary(state, time, max2);
     max_displacement2_ = max2;
     state.time = time;
-    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-        state.wall_point[w] = scene_.walls[w].point_at(state.time);
-    }
     // Percussions of the step, kept with the candidates for the next warm start.
     for (std::size_t c = 0; c < active_.size(); ++c) {
         percussion_[c] =
             active_[c] >= 0 ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>(Vec<D>::Zero());
     }
+}
+
+template <int D>
+void ContactDynamics<D>::free_boundary(const State<D>& state, double time) {
+    // Velocities of the driven boundary over the step [t_k, time] with no percussion, and the
+    // compliances of its slots (core/boundary.hpp, LoadResponse): an imposed axis moves with the
+    // step's mean velocity (x_{k+1} − x_k)/Δt of its program, which lands it on the imposed
+    // displacement; a force axis with v_free = LoadResponse::free_velocity and C = compliance(Δt).
+    const std::size_t n = scene_.grain_count();
+    cd::BodyProblem<D>& p = problem_;
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        const Body<D>& body = scene_.bodies[b];
+        // A constant program's mean velocity is the constant itself (no round-off of a quotient).
+        Vec<D> v = body.velocity.scheduled() ? Vec<D>((body.velocity.displacement(time) -
+                                                       body.velocity.displacement(state.time)) /
+                                                      dt_)
+                                             : body.velocity.constant;
+        cd::Block<D> C = cd::Block<D>::Zero();
+        for (int a = 0; a < D; ++a) {
+            if (body.control[a] == AxisControl::force) {
+                const LoadResponse r = body.response(a);
+                v[a] = r.free_velocity(state.body_velocity[b][a], dt_);
+                C(a, a) = r.compliance(dt_);
+            }
+        }
+        if (body_moves_[b]) {
+            const std::uint32_t slot = node_[boundary_.grains_of(b)[0]];
+            p.v_free[slot] = v;
+            p.compliance[slot - n] = C;
+            slot_velocity_[slot - n] = state.body_velocity[b];
+        } else {
+            for (const std::uint32_t i : boundary_.grains_of(b)) {
+                p.v_free[i] = v;
+            }
+        }
+    }
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        if (!wall_moves_[w]) {
+            continue;
+        }
+        const Wall<D>& wall = scene_.walls[w];
+        const LoadResponse r = wall.response();
+        const std::uint32_t slot = wall_node_[w];
+        const double vn = state.wall_velocity[w].dot(wall.normal);
+        p.v_free[slot] =
+            boundary_.imposed_wall_velocity(w) + r.free_velocity(vn, dt_) * wall.normal;
+        p.compliance[slot - n] = r.compliance(dt_) * wall.normal * wall.normal.transpose();
+        slot_velocity_[slot - n] = state.wall_velocity[w];
+    }
+}
+
+template <int D>
+void ContactDynamics<D>::move_boundary(State<D>& state, double time, double& max2) {
+    // θ-scheme on the force axes, x_{k+1} = x_k + Δt((1 − θ) v_k + θ v_{k+1}) with v_{k+1} the
+    // slot's velocity after the solve; imposed axes on their program exactly. A body's grains
+    // are at x_i(0) + its displacement, wrapped by their image counters.
+    const cd::BodyProblem<D>& p = problem_;
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        const Body<D>& body = scene_.bodies[b];
+        Vec<D>& x = state.body_displacement[b];
+        Vec<D>& v = state.body_velocity[b];
+        const Vec<D> imposed_x = boundary_.imposed_body_displacement(b, time);
+        const Vec<D> imposed_v = boundary_.imposed_body_velocity(b, time);
+        const std::span<const std::uint32_t> grains = boundary_.grains_of(b);
+        for (int a = 0; a < D; ++a) {
+            if (body.control[a] == AxisControl::velocity) {
+                x[a] = imposed_x[a];
+                v[a] = imposed_v[a];
+            } else {
+                const double v_next = p.v[node_[grains[0]]][a];
+                x[a] += dt_ * ((1.0 - theta_) * v[a] + theta_ * v_next);
+                v[a] = v_next;
+            }
+        }
+        for (const std::uint32_t i : grains) {
+            state.position[i] = scene_.initial.position[i] + x - scene_.box.offset(state.image[i]);
+            state.velocity[i] = v;
+            state.angular_velocity[i] = zero_spin<D>();
+            max2 = std::max(max2, (state.position[i] - list_.reference()[i]).squaredNorm());
+        }
+    }
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        const Wall<D>& wall = scene_.walls[w];
+        if (!wall_moves_[w]) {
+            state.wall_point[w] = wall.point_at(time);
+            continue;
+        }
+        const double vn = state.wall_velocity[w].dot(wall.normal);
+        const double vn_next = p.v[wall_node_[w]].dot(wall.normal);
+        wall_shift_[w] += dt_ * ((1.0 - theta_) * vn + theta_ * vn_next);
+        state.wall_point[w] = boundary_.imposed_wall_point(w, time) + wall_shift_[w] * wall.normal;
+        state.wall_velocity[w] = boundary_.imposed_wall_velocity(w) + vn_next * wall.normal;
+    }
+}
+
+template <int D>
+void ContactDynamics<D>::boundary_loads(State<D>& state) {
+    // Loads of the last step: the percussion P = F_cᵀ r_c is exerted by grain i on body j (r_N
+    // less F_0 Δt on a cohesive contact, as contacts() reports it), so a wall's load is the sum
+    // of its contacts' P/Δt, and a body's the sum over its grains of the net P/Δt they receive,
+    // with their torques a × P/Δt about the grains' centres (BoundaryMotion::body_loads).
+    const std::size_t n = state.size();
+    for (Vec<D>& f : state.wall_force) {
+        f.setZero();
+    }
+    if (scene_.walls.empty() && scene_.bodies.empty()) {
+        return;
+    }
+    grain_force_.resize(n);
+    grain_torque_.resize(n);
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        for (const std::uint32_t i : boundary_.grains_of(b)) {
+            grain_force_[i].setZero();
+            grain_torque_[i] = zero_spin<D>();
+        }
+    }
+    const std::span<const ContactKey> keys = list_.network().keys();
+    for (std::size_t c = 0; c < active_.size(); ++c) {
+        const bool cohesive =
+            cohesion_range_ > 0.0 && gap_.size() == active_.size() && gap_[c] < cohesion_range_;
+        if (active_[c] < 0 && !cohesive) {
+            continue;
+        }
+        Vec<D> r = active_[c] >= 0 ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>::Zero();
+        if (cohesive) {
+            r[0] -= cohesion_percussion_;
+        }
+        const Vec<D>& normal = gap_normal_[c];
+        const Vec<D> force = cd::contact_frame<D>(normal).transpose() * r / dt_;
+        const std::uint32_t i = keys[c].i, j = list_.body[c];
+        if (j >= n) {
+            state.wall_force[j - n] += force;
+            continue;
+        }
+        if (in_body_[j]) {
+            const Vec<D> arm = -0.5 * scene_.grains.diameter[j] * normal;
+            grain_force_[j] += force;
+            grain_torque_[j] += cross(arm, force);
+        }
+        if (in_body_[i]) {
+            const Vec<D> arm = 0.5 * scene_.grains.diameter[i] * normal;
+            grain_force_[i] -= force;
+            grain_torque_[i] -= cross(arm, force);
+        }
+    }
+    boundary_.body_loads(grain_force_, grain_torque_, state);
 }
 
 template <int D>
@@ -201,6 +385,7 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
     restitution[0] = e_n;
 
     cd::BodyProblem<D>& p = problem_;
+    constexpr std::uint32_t no_body = cd::BodyProblem<D>::no_body;
     for (auto* a : {&p.i, &p.j}) {
         a->clear();
     }
@@ -233,12 +418,20 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
         }
         if (cohesion_range_ > 0.0 && gap_[c] < cohesion_range_) {
             const Vec<D> P = -cohesion_percussion_ * gap_normal_[c];
-            p.v_free[i] -= p.inverse_mass[i] * P;
-            p.w_free[i] -= p.inverse_inertia[i] * cross(Vec<D>(ri * gap_normal_[c]), P);
-            if (j < n) {
+            const std::uint32_t a = node_[i];
+            if (a < n) {
+                p.v_free[i] -= p.inverse_mass[i] * P;
+                p.w_free[i] -= p.inverse_inertia[i] * cross(Vec<D>(ri * gap_normal_[c]), P);
+            } else if (a != no_body) {
+                p.v_free[a] -= p.compliance[a - n] * P;
+            }
+            const std::uint32_t b = j < n ? node_[j] : wall_node_[j - n];
+            if (b < n) {
                 const double rj = 0.5 * scene_.grains.diameter[j];
                 p.v_free[j] += p.inverse_mass[j] * P;
                 p.w_free[j] += p.inverse_inertia[j] * cross(Vec<D>(-rj * gap_normal_[c]), P);
+            } else if (b != no_body) {
+                p.v_free[b] += p.compliance[b - n] * P;
             }
         }
     }
@@ -247,6 +440,18 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
     auto point = [](const Vec<D>& v, const Spin<D>& w, const Vec<D>& arm) {
         return Vec<D>(v + cross(w, arm));
     };
+    // The velocities of a contact's end at t_k and with no percussion: a grain's point, a
+    // slot's translation, an imposed wall's velocity.
+    auto ends = [&](std::uint32_t grain, std::uint32_t node, const Vec<D>& arm, Vec<D>& now,
+                    Vec<D>& free) {
+        if (node >= n && node != no_body) {
+            now = slot_velocity_[node - n];
+            free = p.v_free[node];
+        } else {
+            now = point(state.velocity[grain], state.angular_velocity[grain], arm);
+            free = point(p.v_free[grain], p.w_free[grain], arm);
+        }
+    };
     for (std::size_t c = 0; c < m; ++c) {
         const std::uint32_t i = keys[c].i, j = list_.body[c];
         const bool wall = j >= n;
@@ -254,14 +459,14 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
         const Vec<D> arm_i = 0.5 * scene_.grains.diameter[i] * normal;
         const Vec<D> arm_j =
             wall ? Vec<D>(Vec<D>::Zero()) : Vec<D>(-0.5 * scene_.grains.diameter[j] * normal);
-        const Vec<D> vi_now = point(state.velocity[i], state.angular_velocity[i], arm_i);
-        const Vec<D> vi_free = point(p.v_free[i], p.w_free[i], arm_i);
-        Vec<D> vj_now, vj_free;
-        if (wall) {
+        // Problem bodies: a grain, a slot of the driven boundary, or no_body (wall-like).
+        const std::uint32_t a = node_[i], b = wall ? wall_node_[j - n] : node_[j];
+        Vec<D> vi_now, vi_free, vj_now, vj_free;
+        ends(i, a, arm_i, vi_now, vi_free);
+        if (wall && b == no_body) {
             vj_now = vj_free = scene_.walls[j - n].velocity;
         } else {
-            vj_now = point(state.velocity[j], state.angular_velocity[j], arm_j);
-            vj_free = point(p.v_free[j], p.w_free[j], arm_j);
+            ends(j, b, arm_j, vj_now, vj_free);
         }
         const Vec<D> approach = (1 - theta_) * (vj_now - vi_now) + theta_ * (vj_free - vi_free);
         // Grains exactly in contact with equal free velocities have a predicted gap of round-off
@@ -273,13 +478,19 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
         }
         active_[c] = static_cast<std::int32_t>(p.i.size());
         candidate_.push_back(static_cast<std::uint32_t>(c));
-        p.i.push_back(i);
-        p.j.push_back(wall ? cd::BodyProblem<D>::no_body : j);
         const cd::Block<D> frame = cd::contact_frame<D>(normal);
-        p.frame.push_back(frame);
-        p.arm_i.push_back(arm_i);
-        p.arm_j.push_back(arm_j);
-        p.wall_velocity.push_back(wall ? vj_now : Vec<D>(Vec<D>::Zero()));
+        // A contact whose first grain belongs to a rigid body is turned round (body_problem.hpp):
+        // the problem's first body is then always a grain, its second the boundary.
+        const bool turned = a != i;
+        p.i.push_back(turned ? j : i);
+        p.j.push_back(turned ? a : b);
+        p.frame.push_back(turned ? cd::Block<D>(-frame) : frame);
+        p.arm_i.push_back(turned ? arm_j : arm_i);
+        p.arm_j.push_back(turned ? arm_i : arm_j);
+        // The wall-like end moves with its velocity over the step (constant for a wall).
+        const bool wall_like = (turned ? a : b) == no_body;
+        p.wall_velocity.push_back(wall_like ? (turned ? vi_free : vj_free)
+                                            : Vec<D>(Vec<D>::Zero()));
         p.scale.push_back(scale);
         p.restitution_term.push_back(restitution.cwiseProduct(frame * (vj_now - vi_now)));
         p.mu.push_back(scene_.law.friction);
@@ -303,13 +514,23 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
 
 template <int D>
 void ContactDynamics<D>::solve() {
-    // Components of the active contacts (walls do not join them), each solved on its own.
-    std::vector<std::uint8_t> mask(active_.size());
+    // Components of the active contacts, each solved on its own: walls and bodies of imposed
+    // motion do not join them, a body with a force axis or a load-controlled wall joins all its
+    // contacts (its slot couples them).
+    mask_.resize(active_.size());
     for (std::size_t c = 0; c < active_.size(); ++c) {
-        mask[c] = active_[c] >= 0;
+        mask_[c] = active_[c] >= 0;
     }
-    ContactComponents components;
-    find_components(list_.network(), components, mask);
+    ComponentCoupling coupling;
+    if (boundary_.bodies() > 0) {
+        coupling.grain_body = scene_.grains.body;
+        coupling.body_moves = body_moves_;
+    }
+    if (boundary_.any_load_control()) {
+        coupling.wall_moves = wall_moves_;
+    }
+    ContactComponents& components = components_;
+    find_components(list_.network(), components, mask_, coupling);
     component_first_.assign(1, 0);
     component_contacts_.clear();
     for (std::size_t k = 0; k < components.count(); ++k) {

@@ -17,9 +17,18 @@
 //      from the percussions of the previous step (warm start by contact identity);
 //   4. v_{k+1} = v_free + M⁻¹ Hᵀ r;  x_{k+1} = x_k + Δt ((1 − θ) v_k + θ v_{k+1}) (spins and
 //      orientations alike).
-// Contact forces are reported as r/Δt. A step whose solver stops at max_iterations is counted
-// (series unconverged_steps, worst_residual) and reported at the end, or stops the run with
+// The driven boundary is part of the problem (body_problem.hpp, docs/theory/cd.md "Driven
+// boundaries"): a rigid body's force axes and a load-controlled wall's normal respond to the
+// step's percussions implicitly, v⁺ = v_free + C Σ P (LoadResponse's split), and move by the same
+// θ-scheme; imposed axes move by their program exactly (the contacts see the step's mean
+// velocity). A body with a force axis, or a load-controlled wall, joins all its contacts into one
+// component; a body of imposed motion joins none, like a wall.
+// Contact forces are reported as r/Δt, the loads on walls and bodies as the sum of their
+// percussions over the last step divided by Δt. A step whose solver stops at max_iterations is
+// counted (series unconverged_steps, worst_residual) and reported at the end, or stops the run with
 // `[cd] fail_on_max_iterations = true`.
+#include "core/boundary_motion.hpp"
+#include "core/contact_components.hpp"
 #include "core/method.hpp"
 #include "core/verlet_list.hpp"
 #include "solvers/cd/apgd.hpp"
@@ -55,8 +64,11 @@ class ContactDynamics final : public Method<D> {
   private:
     void step(State<D>& state, double time);
     void set_step(double dt);
+    void free_boundary(const State<D>& state, double time);
     void assemble(const State<D>& state);
     void solve();
+    void move_boundary(State<D>& state, double time, double& max2);
+    void boundary_loads(State<D>& state);
     void dump_fclib() const;
 
     const Scene<D>& scene_;
@@ -81,6 +93,23 @@ class ContactDynamics final : public Method<D> {
     std::vector<Vec<D>> r_; // (active) percussions being solved
     std::vector<std::uint32_t> component_first_, component_contacts_;
     std::vector<cd::ApgdWorkspace<D>> workspaces_; // one per thread
+
+    // The driven boundary. node_[i] is the problem body a contact on grain i acts on: i itself,
+    // the slot n + s of its body (a body with a force axis), or no_body (a body of imposed
+    // motion: the contact is wall-like); wall_node_[w] likewise for a wall.
+    BoundaryMotion<D> boundary_;
+    std::vector<std::uint32_t> node_;      // (n)
+    std::vector<std::uint32_t> wall_node_; // (walls)
+    std::vector<std::uint8_t> in_body_;    // (n) 1: a grain of a rigid body
+    std::vector<std::uint8_t> body_moves_; // (bodies) 1: has a force axis (a slot)
+    std::vector<std::uint8_t> wall_moves_; // (walls) 1: load-controlled (a slot)
+    std::vector<Vec<D>> slot_velocity_;    // (slots) velocity at t_k
+    std::vector<double> wall_shift_;       // (walls) normal displacement of a load-controlled
+                                           // wall beyond its imposed motion
+    std::vector<Vec<D>> grain_force_;      // (n) scratch of the body loads
+    std::vector<Spin<D>> grain_torque_;    // (n)
+    std::vector<std::uint8_t> mask_;       // (candidates) scratch: active
+    ContactComponents components_;
 
     std::uint64_t step_ = 0;
     double max_displacement2_ = 0.0;

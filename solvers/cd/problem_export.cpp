@@ -5,6 +5,7 @@
 #include <Eigen/SparseCore>
 
 #include <map>
+#include <stdexcept>
 
 namespace grains::cd {
 
@@ -14,6 +15,11 @@ void export_fclib(const BodyProblem<D>& p, const std::filesystem::path& path,
     constexpr int R = Rotation<D>::spin_components;
     constexpr int dofs_per_body = D + R;
     const std::size_t m = p.size();
+    if (!p.compliance.empty()) {
+        // The slots of the driven boundary have a D × D compliance, not the diagonal M⁻¹ below
+        // (ContactDynamics refuses fclib_dump for such scenes).
+        throw std::invalid_argument("export_fclib: the problem has driven-boundary slots");
+    }
     // Free bodies touched by an active contact, numbered in grain order.
     std::map<std::uint32_t, int> dof;
     for (std::size_t c = 0; c < m; ++c) {
