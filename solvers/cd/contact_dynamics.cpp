@@ -81,11 +81,11 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
     constexpr std::uint32_t no_body = cd::BodyProblem<D>::no_body;
     std::size_t slots = 0;
     body_moves_.assign(scene.bodies.size(), 0);
-    std::vector<std::uint32_t> body_node(scene.bodies.size(), no_body);
+    body_node_.assign(scene.bodies.size(), no_body);
     for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
         if (scene.bodies[b].any_force_axis()) {
             body_moves_[b] = 1;
-            body_node[b] = static_cast<std::uint32_t>(n + slots++);
+            body_node_[b] = static_cast<std::uint32_t>(n + slots++);
         }
     }
     wall_moves_.assign(scene.walls.size(), 0);
@@ -101,7 +101,7 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
     for (std::size_t i = 0; i < n; ++i) {
         const std::int32_t b = scene.grains.body.empty() ? -1 : scene.grains.body[i];
         in_body_[i] = b >= 0;
-        node_[i] = b >= 0 ? body_node[static_cast<std::size_t>(b)] : static_cast<std::uint32_t>(i);
+        node_[i] = b >= 0 ? body_node_[static_cast<std::size_t>(b)] : static_cast<std::uint32_t>(i);
     }
     problem_.grains = static_cast<std::uint32_t>(n);
     problem_.compliance.assign(slots, cd::Block<D>::Zero());
@@ -250,7 +250,7 @@ void ContactDynamics<D>::free_boundary(const State<D>& state, double time) {
             }
         }
         if (body_moves_[b]) {
-            const std::uint32_t slot = node_[boundary_.grains_of(b)[0]];
+            const std::uint32_t slot = body_node_[b];
             p.v_free[slot] = v;
             p.compliance[slot - n] = C;
             slot_velocity_[slot - n] = state.body_velocity[b];
@@ -293,7 +293,7 @@ void ContactDynamics<D>::move_boundary(State<D>& state, double time, double& max
                 x[a] = imposed_x[a];
                 v[a] = imposed_v[a];
             } else {
-                const double v_next = p.v[node_[grains[0]]][a];
+                const double v_next = p.v[body_node_[b]][a];
                 x[a] += dt_ * ((1.0 - theta_) * v[a] + theta_ * v_next);
                 v[a] = v_next;
             }

@@ -100,6 +100,7 @@ class ContactDynamics final : public Method<D> {
     BoundaryMotion<D> boundary_;
     std::vector<std::uint32_t> node_;      // (n)
     std::vector<std::uint32_t> wall_node_; // (walls)
+    std::vector<std::uint32_t> body_node_; // (bodies) its slot n + s, or no_body
     std::vector<std::uint8_t> in_body_;    // (n) 1: a grain of a rigid body
     std::vector<std::uint8_t> body_moves_; // (bodies) 1: has a force axis (a slot)
     std::vector<std::uint8_t> wall_moves_; // (walls) 1: load-controlled (a slot)

@@ -300,7 +300,11 @@ TEST_CASE("cd: a body of imposed velocity is the same floor as fixed grains of t
     // The free grains form one component either way (side by side in one row), so nsgs sweeps
     // the same contacts in the same order. What differs: a fixed grain's position is summed
     // step by step, x += Δt v, the body's grains are put at x_i(0) + v t; and the round-off
-    // floor of the stopping test sums the same terms in another order.
+    // floor of the stopping test sums the same terms in another order. At rest the two runs are
+    // bitwise the same (asserted). At speed 0.5 the fixed floor's positions differ from
+    // x_i(0) + v t by the K = 500 roundings of x += Δt v, at most K ε |x| = 5.5e-13 (|x| ≤ 10),
+    // and the layer, riding on it, differs by as much through its contact normals: asserted
+    // 1e-12; measured 1.8e-14 in position, 5.5e-14 in velocity.
     const int length = 10, layer = 6;
     for (const double speed : {0.0, 0.5}) {
         VelocityProgram<2> program;
@@ -348,4 +352,62 @@ TEST_CASE("cd: a servo lid on a column carries P A", "[cd][boundary]") {
 
 TEST_CASE("cd: a massive lid on a column carries P A", "[cd][boundary]") {
     cd_boundary::check_lidded_column(/*servo_gain=*/0.0, /*mass=*/5.0);
+}
+
+TEST_CASE("cd: a servo lid read from a scene file presses a 3D column with P A", "[cd][boundary]") {
+    // [[wall]] pressure with the area of the periodic cross-section (A = 3 × 3, the reader's),
+    // on two spheres (m = π/6) on a floor: N → P A to the bound of the top of the file, three
+    // contacts in the chain.
+    const std::string text = R"(dimension = 3
+duration = 0.05
+output_interval = 0.05
+gravity = [0.0, -1.0, 0.0]
+[law]
+friction = 0.5
+restitution = 0.0
+[cd]
+timestep = 1e-3
+tolerance = 1e-10
+max_iterations = 100000
+[box]
+lower = [0.0, 0.0, 0.0]
+upper = [3.0, 10.0, 3.0]
+periodic = [true, false, true]
+[[wall]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+[[wall]]
+point = [0.0, 2.0, 0.0]
+normal = [0.0, -1.0, 0.0]
+pressure = 0.5
+servo_gain = 20.0
+[[grain]]
+position = [1.5, 0.5, 1.5]
+diameter = 1.0
+density = 1.0
+[[grain]]
+position = [1.5, 1.5, 1.5]
+diameter = 1.0
+density = 1.0
+)";
+    const Scene<3> scene = std::get<Scene<3>>(read_scene_text(text, "lid_3d.toml"));
+    REQUIRE(scene.walls[1].area == 9.0);
+    ContactDynamics<3> cd(scene);
+    State<3> s = scene.initial;
+    cd.start(s);
+    cd.advance(s, scene.duration);
+    const double PA = 4.5, g_p = 20.0, m = cd_boundary::pi / 6.0, dt = cd_boundary::dt;
+    const double q =
+        std::sqrt(std::pow(PA / g_p - dt, 2) + 2.0 * std::pow(dt, 2)); // lid, pair, floor
+    const double r = dt * std::sqrt(PA * PA + std::pow(PA + m, 2) + std::pow(PA + 2.0 * m, 2));
+    const double v_bound = std::sqrt(3.0) * scene.cd.tolerance * std::max(q, r);
+    const BoundaryMotion<3> motion(scene);
+    std::vector<double> values(motion.series_names().size());
+    motion.series_values(s, values);
+    // wall_0: displacement, load, force ×3; wall_1: displacement, load, …
+    const double floor_load = values[1], lid_load = values[6];
+    INFO("lid load " << lid_load << " (error " << lid_load - PA << ", bound " << g_p * v_bound
+                     << "), floor load " << floor_load);
+    CHECK(std::abs(lid_load - PA) <= g_p * v_bound);
+    CHECK(std::abs(floor_load - (PA + 2.0 * m)) <= g_p * v_bound + m * v_bound / dt);
 }
