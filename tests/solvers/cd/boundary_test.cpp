@@ -411,3 +411,34 @@ density = 1.0
     CHECK(std::abs(lid_load - PA) <= g_p * v_bound);
     CHECK(std::abs(floor_load - (PA + 2.0 * m)) <= g_p * v_bound + m * v_bound / dt);
 }
+
+TEST_CASE("cd: a body loaded off its centre reports the torque of its load", "[cd][boundary]") {
+    // Body 0 is two grains side by side (x = 0, 1; centre x = 0.5), pressed down by F (servo)
+    // onto one free grain under its grain 0, on the floor. Its rotation is held, so it rests
+    // with the load F ŷ on grain 0 alone: the torque about the centre is r_0 × F with r_0 =
+    // (−0.5, 0), i.e. −F/2, and the contact's own lever arm (along the vertical normal) adds
+    // nothing. The force error is below g_p √2 τ s (top of the file), the torque's half of it.
+    Scene<2> scene = cd_boundary::base_scene(0.05);
+    cd_boundary::add_wall(scene, cd_boundary::floor_wall());
+    Body<2> body;
+    body.control = {AxisControl::velocity, AxisControl::force};
+    body.force = Vec<2>(0.0, -2.0);
+    body.servo_gain = 10.0;
+    add_body(scene, body);
+    cd_boundary::add_disk(scene, 0.0, 1.5, 0);
+    cd_boundary::add_disk(scene, 1.0, 1.5, 0);
+    cd_boundary::add_disk(scene, 0.0, 0.5);
+    ContactDynamics<2> cd(scene);
+    State<2> s = scene.initial;
+    cd.start(s);
+    cd.advance(s, scene.duration);
+    const double F = 2.0, m = cd_boundary::pi / 4.0, dt = cd_boundary::dt;
+    const double q = std::sqrt(std::pow(dt, 2) + std::pow(F / 10.0 - dt, 2));
+    const double r = dt * std::sqrt(F * F + std::pow(F + m, 2));
+    const double bound = 10.0 * std::sqrt(2.0) * scene.cd.tolerance * std::max(q, r);
+    const double force = cd_boundary::series(scene, s, "body_0_force_y");
+    const double torque = cd_boundary::series(scene, s, "body_0_torque");
+    INFO("force " << force << ", torque " << torque << ", bound " << bound);
+    CHECK(std::abs(force - F) <= bound);
+    CHECK(std::abs(torque + 0.5 * F) <= 0.5 * bound);
+}
