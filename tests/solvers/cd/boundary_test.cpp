@@ -15,6 +15,7 @@
 // √n_bed m τ s/Δt. s is computed from the scene's free velocities and the exact percussions.
 #include "tests/solvers/cd/cd_validation_support.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -441,4 +442,69 @@ TEST_CASE("cd: a body loaded off its centre reports the torque of its load", "[c
     INFO("force " << force << ", torque " << torque << ", bound " << bound);
     CHECK(std::abs(force - F) <= bound);
     CHECK(std::abs(torque + 0.5 * F) <= 0.5 * bound);
+}
+
+TEST_CASE("cd: a massive body read from a scene file rests on a 3D bed with minus its force",
+          "[cd][boundary]") {
+    // [[body]] with control, force and mass: one glued sphere (grain 0, so its contact is turned
+    // round in the problem) pressed down by 2 on a free sphere on the floor. Loads to the bound
+    // of the top of the file (a mass: 2 M √2 τ s/Δt).
+    const std::string text = R"(dimension = 3
+duration = 0.05
+output_interval = 0.05
+gravity = [0.0, -1.0, 0.0]
+[law]
+friction = 0.5
+restitution = 0.0
+[cd]
+timestep = 1e-3
+tolerance = 1e-10
+max_iterations = 100000
+[box]
+lower = [0.0, 0.0, 0.0]
+upper = [3.0, 10.0, 3.0]
+periodic = [true, false, true]
+[[wall]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+[[body]]
+control = ["velocity", "force", "velocity"]
+force = [0.0, -2.0, 0.0]
+mass = 4.0
+[[grain]]
+position = [1.5, 1.5, 1.5]
+diameter = 1.0
+density = 1.0
+body = 0
+[[grain]]
+position = [1.5, 0.5, 1.5]
+diameter = 1.0
+density = 1.0
+)";
+    const Scene<3> scene = std::get<Scene<3>>(read_scene_text(text, "body_3d.toml"));
+    ContactDynamics<3> cd(scene);
+    State<3> s = scene.initial;
+    cd.start(s);
+    cd.advance(s, scene.duration);
+    const double F = 2.0, M = 4.0, m = cd_boundary::pi / 6.0, dt = cd_boundary::dt;
+    const double q = std::sqrt(std::pow(dt, 2) + std::pow(F * dt / M - dt, 2));
+    const double r = dt * std::sqrt(F * F + std::pow(F + m, 2));
+    const double tau_s = scene.cd.tolerance * std::max(q, r);
+    const double body_bound = 2.0 * M * std::sqrt(2.0) * tau_s / dt;
+    const BoundaryMotion<3> motion(scene);
+    const std::vector<std::string> names = motion.series_names();
+    std::vector<double> values(names.size());
+    motion.series_values(s, values);
+    auto value = [&](const std::string& name) {
+        const auto it = std::find(names.begin(), names.end(), name);
+        REQUIRE(it != names.end());
+        return values[static_cast<std::size_t>(it - names.begin())];
+    };
+    INFO("body load " << value("body_0_force_y") << ", bound " << body_bound << ", floor load "
+                      << value("wall_0_load"));
+    CHECK(std::abs(value("body_0_force_y") - F) <= body_bound);
+    CHECK(std::abs(value("wall_0_load") - (F + m)) <= body_bound + m * tau_s / dt);
+    CHECK(s.body_velocity[0].x() == 0.0);
+    CHECK(s.body_velocity[0].z() == 0.0);
+    CHECK(std::abs(s.body_velocity[0].y()) <= std::sqrt(2.0) * tau_s);
 }
