@@ -129,6 +129,9 @@ void check_pressed_body(double servo_gain, double mass) {
                        << "), floor load " << floor_load << " (error "
                        << floor_load - (k * m * g + F) << ", bound " << floor_bound << ")");
     CHECK(std::abs(body_load - F) <= body_bound); // minus the imposed force (0, −F)
+    // The warm start (the last step's percussions, slot included) already meets the tolerance
+    // at rest: one sweep.
+    CHECK(cd.last_solve().iterations == 1);
     CHECK(std::abs(series(scene, s, "body_0_force_x")) <= body_bound);
     CHECK(std::abs(floor_load - (k * m * g + F)) <= floor_bound);
     CHECK(std::abs(s.body_velocity[0].y()) <= v_bound);
@@ -186,6 +189,7 @@ void check_lidded_column(double servo_gain, double mass) {
                        << lid_load - P << ", bound " << lid_bound << "), floor load " << floor_load
                        << " (error " << floor_load - (k * m * g + P) << ")");
     CHECK(std::abs(lid_load - P) <= lid_bound); // N → P A
+    CHECK(cd.last_solve().iterations == 1);     // warm start, as for the body
     CHECK(std::abs(floor_load - (k * m * g + P)) <= floor_bound);
     CHECK(std::abs(s.wall_velocity[1].dot(scene.walls[1].normal)) <= v_bound);
     CHECK(s.wall_velocity[1].x() == 0.0);
