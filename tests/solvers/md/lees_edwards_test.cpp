@@ -218,3 +218,69 @@ TEST_CASE("a sheared elastic gas keeps a linear profile and heats at the shear s
     const double drift = series("energy_balance") - balance0;
     CHECK(std::abs(drift) < 1e-3 * series("boundary_work"));
 }
+
+namespace {
+
+// A soft frictional pair (k_n = 1: a contact of τ_c ≈ 1.4) meeting at a slow approach with a
+// small sliding velocity: in a Lees–Edwards cell across the y boundary (A under the top face, B
+// above the bottom face, B moving at A's velocity minus the jump γ̇ L = 10), or the same relative
+// configuration in the middle of a cell at rest. The cell is 2.5 long: the offset wraps every
+// 0.25, five times during the contact.
+Scene<2> bound_pair(bool across) {
+    Scene<2> s = le_scene(across ? 1.0 : 0.0, 2.0, 0.05);
+    s.cell.defined = across;
+    s.box.upper = Vec<2>(2.5, 10.0);
+    s.law.kn = 1.0;
+    s.law.friction = 0.5;
+    s.law.restitution = 0.5;
+    const Vec<2> va(2.0, 0.025), vb(2.02, -0.025);
+    if (across) {
+        add_grain<2>(s, Vec<2>(1.25, 9.5), va, 1.0, 1.0);
+        add_grain<2>(s, Vec<2>(1.25, 0.5), vb - Vec<2>(10.0, 0.0), 1.0, 1.0);
+    } else {
+        add_grain<2>(s, Vec<2>(1.25, 4.5), va, 1.0, 1.0);
+        add_grain<2>(s, Vec<2>(1.25, 5.5), vb, 1.0, 1.0);
+    }
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("a frictional pair in lasting contact across the Lees-Edwards boundary keeps its "
+          "history while the offset wraps",
+          "[md][boundary][lees_edwards]") {
+    const Scene<2> across = bound_pair(true), inside = bound_pair(false);
+    MolecularDynamics<2> md_across(across), md_inside(inside);
+    State<2> sa = across.initial, si = inside.initial;
+    md_across.start(sa);
+    md_inside.start(si);
+    FrameContacts<2> ca, ci;
+    double largest_tangential = 0.0;
+    int touching = 0;
+    std::int64_t wraps_in_contact = 0;
+    for (int k = 1; k <= 40; ++k) {
+        md_across.advance(sa, 0.05 * k);
+        md_inside.advance(si, 0.05 * k);
+        md_across.contacts(sa, ca);
+        md_inside.contacts(si, ci);
+        REQUIRE(ca.i.size() == ci.i.size());
+        if (ci.i.empty()) {
+            continue;
+        }
+        ++touching;
+        wraps_in_contact = sa.cell.shear_wraps;
+        // The same pair dynamics up to the round-off of positions 5 and 10 apart and of the
+        // offsets (10⁻¹⁵ relative), grown over a few hundred steps: agreement to 10⁻⁹.
+        const Vec<2> fa = ca.force[0], fi = ci.force[0];
+        CHECK((fa - fi).norm() < 1e-9 * fi.norm());
+        CHECK(std::abs(ca.gap[0] - ci.gap[0]) < 1e-12);
+        const Vec<2> t(-ci.normal[0].y(), ci.normal[0].x());
+        largest_tangential = std::max(largest_tangential, std::abs(fi.dot(t)) / fi.norm());
+    }
+    // The contact lasted over most of the run (τ_c ≈ 1.4 of 2), the tangential spring carried a
+    // force (a tenth of the contact force at least), and the offset wrapped past L at least four
+    // times while the two grains touched (Δ̇ = 10, L = 2.5).
+    CHECK(touching >= 20);
+    CHECK(largest_tangential > 0.1);
+    CHECK(wraps_in_contact >= 4);
+}
