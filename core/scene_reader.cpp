@@ -121,13 +121,9 @@ LawParameters read_law(const toml::table* table, const std::string& path, std::s
     return law;
 }
 
+// `lower` and `upper` of a [box] or a [cell].
 template <int D>
-Box<D> read_box(const toml::table* table, const std::string& path, std::string_view text) {
-    Box<D> box;
-    if (table == nullptr) {
-        return box;
-    }
-    TomlFields f(*table, "[box]", path, text);
+void read_faces(TomlFields& f, Box<D>& box) {
     box.defined = true;
     box.lower = f.vector<D>("lower");
     box.upper = f.vector<D>("upper");
@@ -137,6 +133,16 @@ Box<D> read_box(const toml::table* table, const std::string& path, std::string_v
                    std::string("must exceed lower on every axis (axis ") + axis_name(a) + ")");
         }
     }
+}
+
+template <int D>
+Box<D> read_box(const toml::table* table, const std::string& path, std::string_view text) {
+    Box<D> box;
+    if (table == nullptr) {
+        return box;
+    }
+    TomlFields f(*table, "[box]", path, text);
+    read_faces<D>(f, box);
     if (f.has("shear_rate")) {
         f.raw("shear_rate");
         f.fail("shear_rate", "Lees–Edwards shear needs a periodic cell on every axis: write it in "
@@ -206,14 +212,8 @@ void read_cell(Scene<D>& scene, const toml::table* table, const std::string& pat
                std::string_view text) {
     TomlFields f(*table, "[cell]", path, text);
     Box<D>& box = scene.box;
-    box.defined = true;
-    box.lower = f.vector<D>("lower");
-    box.upper = f.vector<D>("upper");
+    read_faces<D>(f, box);
     for (int a = 0; a < D; ++a) {
-        if (!(box.upper[a] > box.lower[a])) {
-            f.fail("upper",
-                   std::string("must exceed lower on every axis (axis ") + axis_name(a) + ")");
-        }
         box.periodic[a] = true;
     }
     CellDrive<D>& cell = scene.cell;

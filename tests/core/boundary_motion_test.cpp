@@ -167,3 +167,60 @@ TEST_CASE("a body with no grain is an error at its table", "[core][boundary]") {
                    Catch::Contains("lid.toml:") && Catch::Contains("[[body]] 0 has no grain"));
     }
 }
+
+TEST_CASE("a [cell] reads, and its errors name the key", "[core][boundary][cell]") {
+    const std::string cell_scene = R"(dimension = 2
+duration = 1.0
+[cell]
+lower = [0.0, 0.0]
+upper = [6.0, 8.0]
+control = ["strain_rate", "stress"]
+strain_rate = [0.1, 0.0]
+stress = [0.0, 2.0]
+stress_viscosity = 50.0
+shear_rate = 0.5
+[[grain]]
+position = [1.0, 1.0]
+diameter = 1.0
+density = 1.0
+)";
+    const Scene<2> s = std::get<Scene<2>>(read_scene_text(cell_scene, "cell.toml"));
+    CHECK(s.box.periodic[0]);
+    CHECK(s.box.periodic[1]);
+    CHECK(s.cell.control[1] == CellControl::stress);
+    CHECK(s.cell.shear_rate == 0.5);
+    CHECK(s.cell.moving());
+    auto error = [&](const std::string& from, const std::string& to) {
+        std::string text = cell_scene;
+        text.replace(text.find(from), from.size(), to);
+        try {
+            read_scene_text(text, "cell.toml");
+        } catch (const SceneError& e) {
+            return std::string(e.what());
+        }
+        return std::string("(no error)");
+    };
+    CHECK_THAT(error("stress_viscosity = 50.0\n", ""),
+               Catch::Contains("[cell] control") && Catch::Contains("stress_viscosity > 0"));
+    CHECK_THAT(error("strain_rate = [0.1, 0.0]", "strain_rate = [0.1, 0.2]"),
+               Catch::Contains("axis y is a stress axis"));
+    CHECK_THAT(error("stress = [0.0, 2.0]", "stress = [1.0, 2.0]"),
+               Catch::Contains("axis x is a strain-rate axis"));
+    CHECK_THAT(error("[cell]", "[box]\nlower = [0.0, 0.0]\nupper = [6.0, 8.0]\n[cell]"),
+               Catch::Contains("cell.toml:") && Catch::Contains("[cell] replaces [box]"));
+    const std::string boxed = R"(dimension = 2
+duration = 1.0
+[box]
+lower = [0.0, 0.0]
+upper = [6.0, 8.0]
+periodic = [true, false]
+shear_rate = 0.1
+)";
+    try {
+        read_scene_text(boxed, "box.toml");
+        FAIL("no error");
+    } catch (const SceneError& e) {
+        CHECK_THAT(e.what(), Catch::Contains("box.toml:7") &&
+                                 Catch::Contains("needs a periodic cell on every axis"));
+    }
+}
