@@ -287,30 +287,31 @@ TEST_CASE("a frictional pair in lasting contact across the Lees-Edwards boundary
 
 TEST_CASE("a crystal of linear springs under a pressure target comes to its analytic strain",
           "[md][boundary][cell]") {
-    // A triangular crystal of 8 × 8 unit disks, touching (a₀ = d = 1), frictionless linear
+    // A triangular crystal of 4 × 4 unit disks, touching (a₀ = d = 1), frictionless linear
     // springs k_n = 10⁴, in a cell whose two axes follow σ_aa → P = 10. At rest each contact
     // carries f = k (d − a) and the stress is σ = (1/A) Σ f ℓ ⊗ n = √3 f / a 𝟙
     // (docs/theory/boundaries.md, "Crystal"), so a = √3 k d / (√3 k + P): a strain
     // ε = a/a₀ − 1 = −5.77·10⁻⁴ on both axes, to be met within 0.5 %.
     Scene<2> s;
-    s.duration = 30.0;
+    s.duration = 15.0;
     s.output_interval = 0.5;
     s.law.kn = 1e4;
     s.law.restitution = 0.1;
     const double h = std::sqrt(3.0) / 2.0;
     s.box.defined = true;
     s.box.lower = Vec<2>(0.0, 0.0);
-    s.box.upper = Vec<2>(8.0, 8.0 * h);
+    s.box.upper = Vec<2>(4.0, 4.0 * h);
     s.box.periodic = {true, true};
     s.cell.defined = true;
     s.cell.control = {CellControl::stress, CellControl::stress};
     s.cell.stress = Vec<2>(10.0, 10.0);
-    // η/M (M ≈ 2·10⁴, the stiffness of the contacts across a face per unit strain) of 1 s, ten
-    // times the time sound takes to cross the cell: the cell's response lags the crystal's by
-    // that crossing time, and at η = 4000 the loop chatters (docs/theory/boundaries.md).
-    s.cell.stress_viscosity = 20000.0;
-    for (int j = 0; j < 8; ++j) {
-        for (int i = 0; i < 8; ++i) {
+    // η/M (M ≈ 2·10⁴, the stiffness of the contacts across a face per unit strain) of 0.5 s,
+    // more than ten times the time sound takes to cross the cell: the cell's response lags the
+    // crystal's by that crossing time, and on an 8 × 8 crystal η = 4000 chatters
+    // (docs/theory/boundaries.md).
+    s.cell.stress_viscosity = 10000.0;
+    for (int j = 0; j < 4; ++j) {
+        for (int i = 0; i < 4; ++i) {
             add_grain<2>(s, Vec<2>(0.25 + i + 0.5 * (j % 2), (0.5 + j) * h), Vec<2>::Zero(), 1.0,
                          1.0);
         }
@@ -319,9 +320,9 @@ TEST_CASE("a crystal of linear springs under a pressure target comes to its anal
     const double k = 1e4, P = 10.0;
     const double strain = std::sqrt(3.0) * k / (std::sqrt(3.0) * k + P) - 1.0;
     const Vec<2> L = r.state.cell.length();
-    INFO("strain " << L[0] / 8.0 - 1.0 << ", " << L[1] / (8.0 * h) - 1.0 << " for " << strain);
-    CHECK(L[0] / 8.0 - 1.0 == Approx(strain).epsilon(5e-3));
-    CHECK(L[1] / (8.0 * h) - 1.0 == Approx(strain).epsilon(5e-3));
+    INFO("strain " << L[0] / 4.0 - 1.0 << ", " << L[1] / (4.0 * h) - 1.0 << " for " << strain);
+    CHECK(L[0] / 4.0 - 1.0 == Approx(strain).epsilon(5e-3));
+    CHECK(L[1] / (4.0 * h) - 1.0 == Approx(strain).epsilon(5e-3));
     CHECK(r.summary.last("cell_stress_x") == Approx(P).epsilon(1e-3));
     CHECK(r.summary.last("cell_stress_y") == Approx(P).epsilon(1e-3));
     CHECK(r.summary.last("kinetic_energy") < 1e-12);
