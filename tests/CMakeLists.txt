@@ -23,10 +23,11 @@ set(GRAINS_TESTS_UNOPTIMISED_UNDER_SANITIZERS
   laws/coulomb_test.cpp laws/hertz_damping_test.cpp laws/hertz_impact_test.cpp
   laws/hertz_mindlin_test.cpp laws/linear_dashpot_test.cpp laws/tangential_history_test.cpp
   problems/cli_test.cpp problems/compare_test.cpp problems/measure_command_test.cpp
-  solvers/cd/collision_test.cpp solvers/cd/coulomb_local_test.cpp solvers/cd/cradle_test.cpp
-  solvers/cd/fclib_io_test.cpp
+  solvers/cd/boundary_test.cpp solvers/cd/collision_test.cpp solvers/cd/coulomb_local_test.cpp
+  solvers/cd/cradle_test.cpp solvers/cd/fclib_io_test.cpp
   solvers/cd/incline_test.cpp solvers/cd/pile_test.cpp
-  solvers/ed/event_driven_test.cpp solvers/free/free_flight_test.cpp)
+  solvers/ed/ed_boundary_test.cpp solvers/ed/event_driven_test.cpp
+  solvers/free/free_flight_test.cpp)
 
 # The test files share their heavy headers (Catch2, Eigen, the solvers' templates): compiled
 # one translation unit per folder (tests/core, tests/solvers/md, ...), they parse them once per
