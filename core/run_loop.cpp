@@ -2,6 +2,7 @@
 
 #include "core/boundary_motion.hpp"
 #include "core/errors.hpp"
+#include "core/measurements.hpp"
 #include "core/number_text.hpp"
 #include "core/observables.hpp"
 #include "core/run_writer.hpp"
@@ -82,21 +83,34 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     summary.method = method.name();
     summary.grains = scene.grain_count();
 
-    // Series: the common observables, the boundary's (core/boundary_motion.hpp), the method's.
+    // Series: the common observables, the boundary's (core/boundary_motion.hpp), the
+    // measurements (core/measurements.hpp), the method's.
     const std::vector<std::string> common = common_series_names<D>();
     const BoundaryMotion<D> boundary(scene);
     const std::vector<std::string> boundary_names = boundary.series_names();
+    Measurements<D> measurements(scene);
+    const std::vector<std::string> measured = measurements.series_names();
     const std::vector<std::string> own = method.series_names();
     std::vector<std::string> names = common;
     names.insert(names.end(), boundary_names.begin(), boundary_names.end());
+    names.insert(names.end(), measured.begin(), measured.end());
     names.insert(names.end(), own.begin(), own.end());
-    const std::size_t own_first = common.size() + boundary_names.size();
+    const std::size_t measured_first = common.size() + boundary_names.size();
+    const std::size_t own_first = measured_first + measured.size();
     summary.series_names = {"time"};
     summary.series_names.insert(summary.series_names.end(), names.begin(), names.end());
 
     std::unique_ptr<RunWriter<D>> writer;
     if (!options.output.empty()) {
         writer = std::make_unique<RunWriter<D>>(options.output, scene, method.name(), names);
+        std::vector<typename RunWriter<D>::TensorSeries> tensors;
+        for (const auto& t : measurements.tensor_series()) {
+            tensors.push_back({t.name, measured_first + t.first});
+        }
+        writer->add_tensor_series(tensors);
+        if (measurements.has_profiles()) {
+            writer->add_profiles(measurements.layer_count(), measurements.axis());
+        }
     }
     method.set_progress(options.progress);
     method.set_stop(options.stop);
@@ -123,9 +137,14 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
             state, std::span<double>(row.data() + common.size(), boundary_names.size()));
         method.series_values(std::span<double>(row.data() + own_first, own.size()));
         method.contacts(state, contacts);
+        measurements.measure(state, contacts,
+                             std::span<double>(row.data() + measured_first, measured.size()));
         method.grain_counts(counts);
         if (writer) {
             writer->write_frame(state, contacts, counts);
+            if (measurements.has_profiles()) {
+                writer->append_profiles(state.time, measurements.profiles());
+            }
             writer->append_series(state.time, row);
         }
         summary.last_row = {state.time};

@@ -34,40 +34,66 @@ constexpr std::size_t sidecar_lag_divisor = 64;
     throw std::invalid_argument("run file '" + file.string() + "': " + what);
 }
 
-// A 1-D dataset of unlimited length, chunked, for one series.
-Handle create_series(hid_t group, const char* name, std::size_t chunk_rows,
-                     const std::filesystem::path& file) {
-    const std::array<hsize_t, 1> dims{0};
-    const std::array<hsize_t, 1> max_dims{H5S_UNLIMITED};
-    const std::array<hsize_t, 1> chunk{chunk_rows};
-    Handle space(
-        check(H5Screate_simple(1, dims.data(), max_dims.data()), file, "create a series dataspace"),
-        H5Sclose);
+// A dataset of rows of shape `row` (none: one value a row), unlimited in the number of rows,
+// chunked by chunk_rows rows, for one series or profile.
+Handle create_rows(hid_t group, const char* name, std::span<const hsize_t> row,
+                   std::size_t chunk_rows, const std::filesystem::path& file) {
+    std::vector<hsize_t> dims{0}, max_dims{H5S_UNLIMITED}, chunk{chunk_rows};
+    hsize_t row_size = 1;
+    for (hsize_t extent : row) {
+        dims.push_back(extent);
+        max_dims.push_back(extent);
+        chunk.push_back(extent);
+        row_size *= extent;
+    }
+    // Chunks of about 8 KiB at least a row each, whatever the row's size.
+    chunk[0] = std::max<hsize_t>(1, chunk_rows / row_size);
+    const int rank = static_cast<int>(dims.size());
+    Handle space(check(H5Screate_simple(rank, dims.data(), max_dims.data()), file,
+                       "create a series dataspace"),
+                 H5Sclose);
     Handle creation = hdf5::property_list(H5P_DATASET_CREATE, file);
-    check_status(H5Pset_chunk(creation.get(), 1, chunk.data()), file, "set the series chunk");
+    check_status(H5Pset_chunk(creation.get(), rank, chunk.data()), file, "set the series chunk");
     check_status(H5Pset_obj_track_times(creation.get(), 0), file, "disable time tracking");
     check_status(H5Pset_fill_time(creation.get(), H5D_FILL_TIME_NEVER), file,
                  "disable fill values");
     return Handle(check(H5Dcreate2(group, name, H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT,
                                    creation.get(), H5P_DEFAULT),
-                        file, "create series /series/" + std::string(name)),
+                        file, "create dataset " + std::string(name)),
                   H5Dclose);
 }
 
-void append_value(hid_t dataset, std::size_t row, double value, const std::filesystem::path& file) {
-    const std::array<hsize_t, 1> length{row + 1};
-    const std::array<hsize_t, 1> start{row};
-    const std::array<hsize_t, 1> count{1};
-    check_status(H5Dset_extent(dataset, length.data()), file, "extend a series");
+Handle create_series(hid_t group, const char* name, std::size_t chunk_rows,
+                     const std::filesystem::path& file) {
+    return create_rows(group, name, {}, chunk_rows, file);
+}
+
+// Writes row `row` (values: the row's extents, row-major) of a dataset made by create_rows.
+void append_row(hid_t dataset, std::size_t row, std::span<const double> values,
+                const std::filesystem::path& file) {
     Handle space(check(H5Dget_space(dataset), file, "get a series dataspace"), H5Sclose);
-    check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr,
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 1)));
+    H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    dims[0] = row + 1;
+    check_status(H5Dset_extent(dataset, dims.data()), file, "extend a series");
+    Handle extended(check(H5Dget_space(dataset), file, "get a series dataspace"), H5Sclose);
+    std::vector<hsize_t> start(dims.size(), 0), count = dims;
+    start[0] = row;
+    count[0] = 1;
+    check_status(H5Sselect_hyperslab(extended.get(), H5S_SELECT_SET, start.data(), nullptr,
                                      count.data(), nullptr),
                  file, "select a series row");
-    Handle memory(check(H5Screate_simple(1, count.data(), nullptr), file, "create a dataspace"),
+    const std::array<hsize_t, 1> flat{values.size()};
+    Handle memory(check(H5Screate_simple(1, flat.data(), nullptr), file, "create a dataspace"),
                   H5Sclose);
-    check_status(
-        H5Dwrite(dataset, H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, &value), file,
-        "write a series row");
+    check_status(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, memory.get(), extended.get(), H5P_DEFAULT,
+                          values.data()),
+                 file, "write a series row");
+}
+
+void append_value(hid_t dataset, std::size_t row, double value, const std::filesystem::path& file) {
+    append_row(dataset, row, std::span<const double>(&value, 1), file);
 }
 
 template <int D>
@@ -293,8 +319,103 @@ void RunWriter<D>::append_series(double time, std::span<const double> values) {
     for (std::size_t a = 0; a < values.size(); ++a) {
         append_value(series_[a + 1].get(), series_rows_, values[a], path_);
     }
+    for (std::size_t t = 0; t < tensors_.size(); ++t) {
+        append_row(tensor_datasets_[t].get(), series_rows_,
+                   values.subspan(tensors_[t].first, static_cast<std::size_t>(D * D)), path_);
+    }
     commit();
     ++series_rows_;
+}
+
+template <int D>
+void RunWriter<D>::add_tensor_series(std::span<const TensorSeries> tensors) {
+    require_open("add_tensor_series");
+    if (series_rows_ > 0) {
+        misuse(path_, "add_tensor_series after the first row");
+    }
+    const hdf5::QuietErrors quiet;
+    Handle group(check(H5Gopen2(file_.get(), "series", H5P_DEFAULT), path_, "open /series"),
+                 H5Gclose);
+    const std::array<hsize_t, 2> shape{D, D};
+    for (const TensorSeries& t : tensors) {
+        if (t.first + D * D > series_names_.size()) {
+            misuse(path_, "tensor series '" + t.name + "' runs past the series");
+        }
+        for (const std::string& name : series_names_) {
+            if (name == t.name) {
+                misuse(path_, "tensor series '" + t.name + "' has the name of a series");
+            }
+        }
+        tensors_.push_back(t);
+        tensor_datasets_.push_back(
+            create_rows(group.get(), t.name.c_str(), shape, options_.series_chunk_rows, path_));
+    }
+    commit();
+}
+
+template <int D>
+void RunWriter<D>::add_profiles(std::size_t layers, int axis) {
+    require_open("add_profiles");
+    const hdf5::QuietErrors quiet;
+    if (layers == 0 || profiles_group_.valid()) {
+        misuse(path_, "add_profiles: no layers, or profiles added twice");
+    }
+    profiles_group_ = hdf5::create_group(file_.get(), "profiles", path_);
+    hdf5::write_integer_attribute(profiles_group_.get(), "axis", axis, path_);
+    hdf5::write_integer_attribute(profiles_group_.get(), "layers",
+                                  static_cast<std::int64_t>(layers), path_);
+    const hid_t g = profiles_group_.get();
+    const std::size_t rows = options_.series_chunk_rows;
+    const std::array<hsize_t, 1> layer{layers};
+    const std::array<hsize_t, 2> vector{layers, D};
+    const std::array<hsize_t, 3> tensor{layers, D, D};
+    profile_datasets_.clear();
+    profile_datasets_.push_back(create_rows(g, "time", {}, rows, path_));
+    profile_datasets_.push_back(create_rows(g, "lower", {}, rows, path_));
+    profile_datasets_.push_back(create_rows(g, "upper", {}, rows, path_));
+    profile_datasets_.push_back(create_rows(g, "solid_fraction", layer, rows, path_));
+    profile_datasets_.push_back(create_rows(g, "velocity", vector, rows, path_));
+    profile_datasets_.push_back(create_rows(g, "velocity_fluctuation", layer, rows, path_));
+    profile_datasets_.push_back(create_rows(g, "stress", tensor, rows, path_));
+    profile_datasets_.push_back(create_rows(g, "inertial_number", layer, rows, path_));
+    profile_layers_ = layers;
+    commit();
+}
+
+template <int D>
+void RunWriter<D>::append_profiles(double time, const Profiles<D>& p) {
+    require_open("append_profiles");
+    const hdf5::QuietErrors quiet;
+    if (!profiles_group_.valid() || p.size() != profile_layers_) {
+        misuse(path_, "append_profiles: " + std::to_string(p.size()) + " layers for " +
+                          std::to_string(profile_layers_));
+    }
+    const std::size_t N = profile_layers_;
+    append_value(profile_datasets_[0].get(), profile_rows_, time, path_);
+    append_value(profile_datasets_[1].get(), profile_rows_, p.lower, path_);
+    append_value(profile_datasets_[2].get(), profile_rows_, p.upper, path_);
+    append_row(profile_datasets_[3].get(), profile_rows_, p.solid_fraction, path_);
+    profile_buffer_.resize(N * D * D);
+    for (std::size_t k = 0; k < N; ++k) {
+        for (int a = 0; a < D; ++a) {
+            profile_buffer_[k * D + static_cast<std::size_t>(a)] = p.velocity[k][a];
+        }
+    }
+    append_row(profile_datasets_[4].get(), profile_rows_,
+               std::span<const double>(profile_buffer_.data(), N * D), path_);
+    append_row(profile_datasets_[5].get(), profile_rows_, p.velocity_fluctuation, path_);
+    for (std::size_t k = 0; k < N; ++k) {
+        for (int a = 0; a < D; ++a) {
+            for (int b = 0; b < D; ++b) {
+                profile_buffer_[(k * D + static_cast<std::size_t>(a)) * D +
+                                static_cast<std::size_t>(b)] = p.stress[k](a, b);
+            }
+        }
+    }
+    append_row(profile_datasets_[6].get(), profile_rows_, profile_buffer_, path_);
+    append_row(profile_datasets_[7].get(), profile_rows_, p.inertial_number, path_);
+    commit();
+    ++profile_rows_;
 }
 
 template <int D>
@@ -390,6 +511,9 @@ void RunWriter<D>::finish(std::string_view status) {
     finished_ = true;
     hdf5::write_attribute(file_.get(), "status", status, path_);
     series_.clear();
+    tensor_datasets_.clear();
+    profile_datasets_.clear();
+    profiles_group_.reset();
     frames_group_.reset();
     frame_dataset_creation_.reset();
     check_status(file_.close(), path_, "close the file");

@@ -25,6 +25,7 @@
 #include "core/frame_grain_counts.hpp"
 #include "core/hdf5_commit_driver.hpp"
 #include "core/hdf5_file.hpp"
+#include "core/profiles.hpp"
 #include "core/run_file_lock.hpp"
 #include "core/run_layout.hpp"
 #include "core/scene.hpp"
@@ -63,6 +64,20 @@ class RunWriter {
     // One row: the time, then one value per series name, in the order given at creation.
     void append_series(double time, std::span<const double> values);
 
+    // Tensor-valued series: /series/<name> of shape (rows, D, D), holding at each row the D²
+    // values of the series row from index `first` on (row-major: xx, xy, …), beside their 1-D
+    // series. Before the first append_series.
+    struct TensorSeries {
+        std::string name;
+        std::size_t first = 0;
+    };
+    void add_tensor_series(std::span<const TensorSeries> tensors);
+
+    // The /profiles group: N layers across the gradient axis `axis` (docs/output.md); then one
+    // append_profiles per output instant, before its series row.
+    void add_profiles(std::size_t layers, int axis);
+    void append_profiles(double time, const Profiles<D>& profiles);
+
     // The frame of `state` (at state.time), its contacts and the method's per-grain counters
     // (each of n values, named neither like a dataset of the frame nor with a '/'), then commit,
     // then the sidecar.
@@ -97,6 +112,13 @@ class RunWriter {
     hdf5::Handle frame_dataset_creation_; // contiguous, no fill, no time stamps
     std::vector<hdf5::Handle> series_;    // time, then the series in name order given
     std::size_t series_rows_ = 0;
+    std::vector<TensorSeries> tensors_;
+    std::vector<hdf5::Handle> tensor_datasets_;
+    hdf5::Handle profiles_group_;
+    std::vector<hdf5::Handle> profile_datasets_; // time, lower, upper, then the profiles
+    std::size_t profile_layers_ = 0;
+    std::size_t profile_rows_ = 0;
+    std::vector<double> profile_buffer_;
 
     std::vector<double> frame_times_;
     std::vector<std::vector<std::string>> frame_counters_; // per frame, for the sidecar

@@ -597,6 +597,19 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
         scene.ed.renumber_every = f.integer("renumber_every", 0, std::int64_t{1} << 40, 50);
         f.finish();
     }
+    if (const toml::table* t = sub_table(top, "measure")) {
+        TomlFields f(*t, "[measure]", path, text);
+        scene.measure.axis = static_cast<int>(f.integer("axis", 0, D - 1, -1));
+        scene.measure.excluded_layers =
+            f.number("excluded_layers", Range::non_negative(), 0.0);
+        scene.measure.layer_thickness =
+            f.number("layer_thickness", Range::non_negative(), 0.0);
+        scene.measure.min_contacts = static_cast<int>(f.integer("min_contacts", 1, 64, 0));
+        scene.measure.force_threshold = f.number("force_threshold", Range::closed(0.0, 1.0), 1e-6);
+        scene.measure.mobilisation_tolerance =
+            f.number("mobilisation_tolerance", Range::closed(0.0, 1.0), 1e-3);
+        f.finish();
+    }
 }
 
 // Periodic axes must be long enough that a grain never touches two images of another grain,

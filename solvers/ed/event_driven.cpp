@@ -54,7 +54,7 @@ std::vector<std::string> EventDriven<D>::series_names() const {
             "wall_collisions",
             "tc_elastic_collisions",
             "collisions_per_grain",
-            "pressure",
+            "virial_pressure",
             "dissipated_energy",
             "boundary_work",
             "energy_balance"};

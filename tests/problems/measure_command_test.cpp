@@ -101,7 +101,7 @@ TEST_CASE("measure: a missing series and a file that is not a run are bad input"
           "[problems][measure]") {
     MeasureCommand command;
     command.run = free_fall_run();
-    command.series = {"pressure"};
+    command.series = {"no_such_series"};
     std::ostringstream out;
     CHECK_THROWS_AS(measure_command(command, out), SceneError);
     const std::filesystem::path text = measure_scratch("not_a_run.h5");

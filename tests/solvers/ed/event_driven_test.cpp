@@ -345,11 +345,11 @@ TEST_CASE("run file: ed's series and its frames' collisions", "[solvers][ed]") {
     CHECK(reader.frame_count() == 5);
     const std::vector<std::string> names = reader.series_names();
     for (const char* name : {"events", "collisions", "wall_collisions", "tc_elastic_collisions",
-                             "collisions_per_grain", "pressure", "dissipated_energy",
+                             "collisions_per_grain", "virial_pressure", "dissipated_energy",
                              "boundary_work", "energy_balance"}) {
         CHECK(std::find(names.begin(), names.end(), name) != names.end());
     }
-    const std::vector<double> pressure = reader.read_series("pressure");
+    const std::vector<double> pressure = reader.read_series("virial_pressure");
     CHECK(std::isnan(pressure[0])); // no interval before the first frame
     for (std::size_t k = 1; k < pressure.size(); ++k) {
         CHECK(pressure[k] > 0.0);
