@@ -116,6 +116,12 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              "${CMAKE_CURRENT_SOURCE_DIR}/problems/compare/plot_runs.py")
 configure_file(problems/compare/plot_script.hpp.in
                "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/compare/plot_script.hpp" @ONLY)
+# The force-chain script of `grains picture`, carried by the program likewise.
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/problems/cli/force_chains.py" GRAINS_FORCE_CHAINS)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             "${CMAKE_CURRENT_SOURCE_DIR}/problems/cli/force_chains.py")
+configure_file(problems/cli/picture_script.hpp.in
+               "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/cli/picture_script.hpp" @ONLY)
 target_include_directories(grains_problems PUBLIC "${CMAKE_CURRENT_BINARY_DIR}/generated")
 # `grains validate` reads the validation cases' scene files from the source tree (or --source).
 # It runs md's and ed's Catch2 suites through the test program of this build tree (or --tests).

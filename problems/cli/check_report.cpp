@@ -1,5 +1,6 @@
 #include "problems/cli/check_report.hpp"
 
+#include "problems/cli/regime.hpp"
 #include "problems/cli/report_text.hpp"
 
 #include "core/errors.hpp"
@@ -231,6 +232,10 @@ int report(const Scene<D>& scene, std::ostream& out) {
                                " — rigid methods refuse this scene; md needs "
                                "[md] allow_initial_overlap = true");
         }
+    }
+
+    if (n > 0) {
+        print_regime(classify_regime(regime_inputs<D>(scene)), out);
     }
 
     out << "warnings (" << warnings.size() << ")\n";

@@ -1,7 +1,8 @@
 #pragma once
 // `grains check SCENE`: what the scene describes and the numbers derived from it — grain count
 // and masses, the contact law's derived quantities (PHYSICS.md §1), the time step each method
-// would use — and every warning, without running anything.
+// would use, the regime the scene stands in (problems/cli/regime.hpp) — and every warning,
+// without running anything.
 #include "core/scene_reader.hpp"
 
 #include <ostream>

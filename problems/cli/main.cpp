@@ -1,4 +1,4 @@
-// The grains command line: run, check, demo, solve, compare, validate, measure
+// The grains command line: run, check, demo, solve, compare, validate, measure, picture
 // (docs/user-guide.md).
 //
 // Exit codes: 0 success, 1 bad input (scene file, --set, command line; one line on stderr),
@@ -7,6 +7,7 @@
 #include "core/errors.hpp"
 #include "problems/cli/commands.hpp"
 #include "problems/cli/measure_command.hpp"
+#include "problems/cli/picture_command.hpp"
 #include "problems/cli/solve_command.hpp"
 #include "problems/cli/validate_command.hpp"
 #include "problems/compare/compare.hpp"
@@ -118,6 +119,20 @@ int main(int argc, char** argv) {
         ->delimiter(',');
     measure_app->add_option("--csv", measure.csv, "also write the table to this CSV file");
 
+    PictureCommand picture;
+    CLI::App* picture_app = app.add_subcommand(
+        "picture", "force-chain picture of a frame: contacts as segments, width ∝ normal force");
+    picture_app->add_option("run", picture.run, "run file (HDF5)")->required();
+    picture_app->add_option("--out,-o", picture.output, "FILE.png or FILE.svg")->required();
+    picture_app->add_option("--frame", picture.frame,
+                            "frame to draw (default −1, the last; negative counts from the end)");
+    picture_app->add_option("--colour", picture.colour,
+                            "grain colour: speed (default), spin, coordination or none");
+    picture_app->add_option("--slab", picture.slab,
+                            "3D: AXIS:LOW:HIGH, the grains drawn (default: a central slab two "
+                            "mean diameters thick normal to the last axis)");
+    picture_app->add_option("--python", picture.python, "Python with h5py and matplotlib");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -145,6 +160,9 @@ int main(int argc, char** argv) {
         }
         if (*measure_app) {
             return measure_command(measure, std::cout);
+        }
+        if (*picture_app) {
+            return picture_command(picture, std::cout);
         }
         return demo_command(demo, std::cout);
     } catch (const SceneError& e) {

@@ -5,7 +5,9 @@
 #include "laws/linear_dashpot.hpp"
 #include "problems/cli/check_report.hpp"
 #include "problems/cli/interrupt.hpp"
+#include "problems/cli/picture_command.hpp"
 #include "problems/cli/progress_line.hpp"
+#include "problems/cli/regime.hpp"
 #include "problems/cli/report_text.hpp"
 #include "problems/compare/plot_script.hpp"
 #include "problems/compare/run_measures.hpp"
@@ -86,10 +88,18 @@ std::vector<DerivedNumber> numbers(const Scene<D>& scene) {
                        "(d/δ_max)², δ_max = v √(m*/k_n) at the largest approach speed 2 max|v| = " +
                            g(2.0 * v_max)});
     }
-    out.push_back(
-        {"I", "—",
-         "inertial number γ̇ √(m/(P d)): not defined by a scene alone (it needs an imposed "
-         "shear rate and pressure)"});
+    // The regime advisor's numbers from the imposed pressure and shear (docs/theory/regimes.md).
+    const Regime regime = classify_regime(regime_inputs<D>(scene));
+    for (const RegimeNumber* n : {&regime.inertial_number, &regime.stiffness_number}) {
+        if (n->known()) {
+            out.push_back({n->name + " (predicted)", g(n->value), n->formula + "; " + n->note});
+        } else if (!std::isinf(n->value)) {
+            out.push_back({n->name + " (predicted)", "—", n->formula + ": " + n->note});
+        }
+    }
+    if (regime.flow != FlowRegime::unknown) {
+        out.push_back({"regime", regime.flow_text, regime.rigidity_text});
+    }
     return out;
 }
 
@@ -258,6 +268,33 @@ bool run_plots(const CompareCommand& command, const std::filesystem::path& dir,
     return true;
 }
 
+// The force-chain picture of each run's last frame (problems/cli/picture_command.hpp).
+void force_chain_pictures(const CompareCommand& command, const std::filesystem::path& dir,
+                          const std::string& stem, const std::vector<const Outcome*>& ran,
+                          ReportDocument& doc) {
+    doc.heading(3, "Force chains, last frame");
+    doc.paragraph("Segments between the centres of the grains in contact, width ∝ the normal "
+                  "force (md: at the instant; cd: percussion / Δt; ed: impulses / the interval); "
+                  "grains coloured by speed. `grains picture RUN.h5 --out FILE` redraws one.");
+    for (const Outcome* o : ran) {
+        PictureCommand picture;
+        picture.run = o->file;
+        picture.output = dir / (stem + "-" + o->method + "-forces.png");
+        picture.python = command.python;
+        std::string failure;
+        try {
+            failure = draw_picture(picture, checked_picture_frame(picture));
+        } catch (const SceneError& e) {
+            failure = e.what(); // a run that wrote no frame
+        }
+        if (failure.empty()) {
+            doc.image(picture.output, o->method + ": force chains of the last frame");
+        } else {
+            doc.paragraph(o->method + ": no picture (" + failure + ").");
+        }
+    }
+}
+
 template <int D>
 int compare(const Scene<D>& scene, const AnyScene& any, const CompareCommand& command,
             std::ostream& out) {
@@ -401,6 +438,7 @@ int compare(const Scene<D>& scene, const AnyScene& any, const CompareCommand& co
             doc.image(dir / "grain_velocity.png",
                       "velocity of grain " + std::to_string(grain) + " at each frame");
             doc.image(dir / "contact_force.png", "Σ|F| over the contacts of each frame");
+            force_chain_pictures(command, dir, stem, ran, doc);
         } else {
             doc.paragraph(note);
         }

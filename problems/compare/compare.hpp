@@ -11,10 +11,12 @@
 // DIR/report.md and DIR/report.html (self-contained) hold: the scene's derived numbers (the
 // `grains check` report, and the dimensionless numbers of PHYSICS.md §3 where the scene defines
 // them), the methods that ran and those that could not, a table of observables side by side,
-// the relative differences to the reference method (default: the first that ran) and the
+// the relative differences to the reference method (default: the first that ran), the
 // overlay plots that problems/compare/plot_runs.py draws from the run files (written to
 // DIR/plot_runs.py and run with /usr/bin/python3; without Python, h5py or matplotlib the report
-// says so and keeps its tables).
+// says so and keeps its tables) and the force-chain picture of each run's last frame
+// (problems/cli/picture_command.hpp). The derived numbers include the regime advisor's
+// predicted I and κ (problems/cli/regime.hpp).
 #include "core/scene_reader.hpp"
 
 #include <filesystem>
