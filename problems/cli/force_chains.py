@@ -199,8 +199,8 @@ def main(argv):
                 lo[k] = (px[shown, k] - radius[shown]).min() if shown.any() else lo[k]
                 hi[k] = (px[shown, k] + radius[shown]).max() if shown.any() else hi[k]
     else:
-        lo = (ends.min(axis=0) - d_mean) if n else np.zeros(2)
-        hi = (ends.max(axis=0) + d_mean) if n else np.ones(2)
+        lo = (ends.min(axis=0) - 0.25 * d_mean) if n else np.zeros(2)
+        hi = (ends.max(axis=0) + 0.25 * d_mean) if n else np.ones(2)
     margin = 0.02 * max(hi - lo)
     lo, hi = lo - margin, hi + margin
     span = np.maximum(hi - lo, 1e-300)

@@ -315,7 +315,8 @@ RegimeInputs regime_inputs(const Scene<D>& scene) {
         in.mean_diameter = diameter / static_cast<double>(free);
     }
 
-    // The gradient axis: the one axis that is not periodic (plane shear, inclines).
+    // The gradient axis: the one axis of a box that is not periodic (plane shear, inclines);
+    // without a box, the axis gravity acts along, if it is one.
     int gradient = -1;
     if (scene.box.defined) {
         for (int a = 0; a < D; ++a) {
@@ -323,13 +324,36 @@ RegimeInputs regime_inputs(const Scene<D>& scene) {
                 gradient = gradient == -1 ? a : -2;
             }
         }
-    }
-    // The area across the gradient axis: the product of the periodic lengths (2D: a length).
-    double area = 1.0;
-    for (int a = 0; a < D; ++a) {
-        if (a != gradient) {
-            area *= scene.box.upper[a] - scene.box.lower[a];
+    } else {
+        for (int a = 0; a < D; ++a) {
+            if (scene.gravity[a] != 0.0) {
+                gradient = gradient == -1 ? a : -2;
+            }
         }
+    }
+    // The area across the gradient axis (2D: a length): the product over the other axes of the
+    // periodic length, or of the distance between two walls facing each other across the axis.
+    double area = 1.0;
+    for (int b = 0; b < D && gradient >= 0; ++b) {
+        if (b == gradient) {
+            continue;
+        }
+        if (scene.box.defined && scene.box.periodic[b]) {
+            area *= scene.box.upper[b] - scene.box.lower[b];
+            continue;
+        }
+        double low = std::numeric_limits<double>::infinity(), high = -low;
+        for (const Wall<D>& wall : scene.walls) {
+            if (wall.normal[b] > 1.0 - 1e-12) {
+                low = std::min(low, wall.point[b]);
+            } else if (wall.normal[b] < -1.0 + 1e-12) {
+                high = std::max(high, wall.point[b]);
+            }
+        }
+        area *= high > low ? high - low : RegimeInputs::unknown;
+    }
+    if (!std::isfinite(area)) {
+        gradient = -3; // an axis without walls facing each other: no area
     }
     const std::string axis_name(1, "xyz"[std::max(gradient, 0)]);
 
@@ -368,14 +392,19 @@ RegimeInputs regime_inputs(const Scene<D>& scene) {
         in.pressure_source = "gravity: half the weight of the free grains over the " +
                              std::string(D == 2 ? "length " : "area ") + g(area) + " across " +
                              axis_name + " (the mean over the depth)";
+        if (!scene.box.defined) {
+            in.pressure_source += "; the width between the walls facing each other";
+        }
     }
     if (!std::isfinite(in.pressure)) {
-        in.pressure_source = "no pressure imposed (no [cell] stress axis, load-controlled wall or "
-                             "force-driven body" +
-                             std::string(gradient >= 0 ? ""
-                                                       : ", nor gravity across the one "
-                                                         "non-periodic axis of a [box]") +
-                             ")";
+        in.pressure_source =
+            "no pressure imposed (no [cell] stress axis, load-controlled wall or "
+            "force-driven body" +
+            std::string(gradient >= 0    ? ""
+                        : gradient == -3 ? ", and no width across gravity: walls facing each "
+                                           "other or a periodic length"
+                                         : ", nor gravity across one non-periodic axis") +
+            ")";
         if (gradient >= 0 && scene.gravity[gradient] == 0.0) {
             in.pressure_source += ", no gravity across " + axis_name;
         }
