@@ -169,6 +169,55 @@ density = 1
     CHECK_THAT(r.inertial_number.note, Catch::Contains("do not slide past each other"));
 }
 
+TEST_CASE("regime: P and γ̇ from a Lees–Edwards cell at imposed stress, and from a pile's weight",
+          "[problems][regime]") {
+    // Spheres of d = 1 and ρ = 6/π (m = 1); σ* = 10 on every axis, γ̇ = 0.5:
+    // I = 0.5 √(1/(10 × 1)) ≈ 0.158 (the table's collisional row, §4.2.1's intermediate one),
+    // κ = K_N/(P d) = 10⁴.
+    const AnyScene cell = read_scene_text(R"(dimension = 3
+duration = 1
+output_interval = 0.1
+[law]
+kn = 1e5
+[cell]
+lower = [0, 0, 0]
+upper = [4, 4, 4]
+control = ["stress", "stress", "stress"]
+stress = [10, 10, 10]
+stress_viscosity = 1
+shear_rate = 0.5
+[[grain]]
+position = [1, 1, 1]
+diameter = 1
+density = 1.909859317102744
+)",
+                                          "cell.toml");
+    const RegimeInputs in = regime_inputs<3>(std::get<Scene<3>>(cell));
+    CHECK(in.pressure == 10.0);
+    CHECK(in.shear_rate == 0.5);
+    CHECK(in.mean_mass == Approx(1.0).epsilon(1e-15));
+    Regime r = classify_regime(in);
+    CHECK(r.inertial_number.value == Approx(0.5 / std::sqrt(10.0)).epsilon(1e-14));
+    CHECK(r.stiffness_number.value == Approx(1e4).epsilon(1e-14));
+    CHECK(r.flow == FlowRegime::collisional);
+    CHECK(r.shear == ShearRegime::intermediate);
+    CHECK(advice(r, "ed").verdict == "suited");
+
+    // The validation pile: 48 disks between walls at x = 0 and x = 8 under g = 9.81, no box:
+    // P = (Σ m) g / (2 × 8), half the weight over the width (the mean over the depth).
+    const AnyScene pile =
+        read_scene_file(std::filesystem::path(GRAINS_SOURCE_DIR) / "validation/cross/pile_2d.toml");
+    const Scene<2>& scene = std::get<Scene<2>>(pile);
+    double mass = 0.0;
+    for (double m : scene.grains.mass) {
+        mass += m;
+    }
+    const RegimeInputs weight = regime_inputs<2>(scene);
+    CHECK(weight.pressure == Approx(mass * 9.81 / 16.0).epsilon(1e-14));
+    CHECK_THAT(weight.pressure_source, Catch::Contains("walls facing each other"));
+    CHECK_FALSE(std::isfinite(weight.shear_rate));
+}
+
 TEST_CASE("grains check prints the regime table of a plane-shear scene", "[problems][regime]") {
     const std::filesystem::path scene = regime_scratch("plane_shear.toml");
     std::ofstream(scene) << test::plane_shear_scene(0.01);
