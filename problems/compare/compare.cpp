@@ -2,6 +2,8 @@
 
 #include "core/errors.hpp"
 #include "core/run_loop.hpp"
+#include "core/run_reader.hpp"
+#include "core/time_statistics.hpp"
 #include "laws/linear_dashpot.hpp"
 #include "problems/cli/check_report.hpp"
 #include "problems/cli/interrupt.hpp"
@@ -20,6 +22,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <span>
 #include <sstream>
 #include <variant>
 
@@ -268,6 +272,68 @@ bool run_plots(const CompareCommand& command, const std::filesystem::path& dir,
     return true;
 }
 
+// The mean of a run's series over its steady part (core/time_statistics.hpp: the MSER-5 start
+// checked by Geweke's diagnostic, else the second half) with its standard error by blocking;
+// nullopt when the run has no such series.
+std::optional<BlockedMean> steady_mean(const std::filesystem::path& file, const std::string& name) {
+    const RunReader reader(file);
+    const std::vector<std::string>& names = reader.series_names();
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+        return std::nullopt;
+    }
+    const std::vector<double> x = reader.read_series(name);
+    if (x.empty()) {
+        return std::nullopt;
+    }
+    const SteadyState steady = steady_state(x);
+    const std::size_t start = steady.found ? steady.start : x.size() / 2;
+    return blocked_mean(std::span<const double>(x).subspan(start));
+}
+
+template <int D>
+MeasuredRegime measure_regime(const Scene<D>& scene, const std::filesystem::path& run) {
+    MeasuredRegime m;
+    m.inertial_number = steady_mean(run, "inertial_number");
+    m.pressure = steady_mean(run, "pressure");
+    RegimeInputs inputs = regime_inputs<D>(scene);
+    if (m.pressure && m.pressure->mean > 0.0 && inputs.law != StiffnessLaw::none) {
+        inputs.pressure = m.pressure->mean;
+        m.stiffness_number = classify_regime(inputs).stiffness_number.value;
+        inputs.pressure = m.pressure->mean + m.pressure->standard_error;
+        m.stiffness_error =
+            std::abs(classify_regime(inputs).stiffness_number.value - m.stiffness_number);
+    }
+    return m;
+}
+
+// I and κ predicted from the scene (problems/cli/regime.hpp) beside those of each run.
+template <int D>
+void regime_table(const Scene<D>& scene, const std::vector<const Outcome*>& ran,
+                  ReportDocument& doc) {
+    const Regime predicted = classify_regime(regime_inputs<D>(scene));
+    std::vector<std::string> header{"number", "predicted"};
+    std::vector<std::string> i_row{
+        "I", predicted.inertial_number.known() ? g(predicted.inertial_number.value) : "—"};
+    std::vector<std::string> kappa_row{
+        "κ", predicted.stiffness_number.known() ? g(predicted.stiffness_number.value) : "—"};
+    for (const Outcome* o : ran) {
+        header.push_back(o->method);
+        const MeasuredRegime m = measure_regime<D>(scene, o->file);
+        i_row.push_back(m.inertial_number ? g(m.inertial_number->mean) + " ± " +
+                                                g(m.inertial_number->standard_error)
+                                          : "— (no series inertial_number)");
+        kappa_row.push_back(std::isfinite(m.stiffness_number)
+                                ? g(m.stiffness_number) + " ± " + g(m.stiffness_error)
+                            : m.pressure ? "—"
+                                         : "— (no series pressure)");
+    }
+    doc.heading(2, "Regime: predicted and measured");
+    doc.paragraph("Predicted from the scene's imposed pressure and shear rate "
+                  "(docs/theory/regimes.md); measured: the mean over the steady part of each "
+                  "run's series, ± its standard error by blocking (κ from the mean pressure).");
+    doc.table(header, {i_row, kappa_row});
+}
+
 // The force-chain picture of each run's last frame (problems/cli/picture_command.hpp).
 void force_chain_pictures(const CompareCommand& command, const std::filesystem::path& dir,
                           const std::string& stem, const std::vector<const Outcome*>& ran,
@@ -405,6 +471,7 @@ int compare(const Scene<D>& scene, const AnyScene& any, const CompareCommand& co
         }
         doc.heading(2, "Observables");
         doc.table(header, table);
+        regime_table<D>(scene, ran, doc);
 
         doc.heading(2, "Differences to " + ran[reference]->method);
         doc.paragraph("‖x − x_ref‖/‖x_ref‖ (rel.), or ‖x − x_ref‖ when the reference is 0 (abs.).");
@@ -459,6 +526,10 @@ int compare(const Scene<D>& scene, const AnyScene& any, const CompareCommand& co
 }
 
 } // namespace
+
+MeasuredRegime measured_regime(const AnyScene& scene, const std::filesystem::path& run) {
+    return std::visit([&](const auto& s) { return measure_regime(s, run); }, scene);
+}
 
 std::vector<DerivedNumber> derived_numbers(const AnyScene& scene) {
     return std::visit([](const auto& s) { return numbers(s); }, scene);

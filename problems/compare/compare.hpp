@@ -18,8 +18,11 @@
 // (problems/cli/picture_command.hpp). The derived numbers include the regime advisor's
 // predicted I and κ (problems/cli/regime.hpp).
 #include "core/scene_reader.hpp"
+#include "core/time_statistics.hpp"
 
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -47,6 +50,19 @@ struct DerivedNumber {
 };
 
 std::vector<DerivedNumber> derived_numbers(const AnyScene& scene);
+
+// I and κ of a run (problems/cli/regime.hpp, docs/theory/regimes.md): the mean over the steady
+// part of its inertial_number and pressure series (MSER-5 checked by Geweke's diagnostic, else
+// the second half) with standard errors by blocking; κ from the mean pressure in the scene's
+// formula, its error from P ± its standard error. Absent series: nullopt and NaN.
+struct MeasuredRegime {
+    std::optional<BlockedMean> inertial_number;
+    std::optional<BlockedMean> pressure;
+    double stiffness_number = std::numeric_limits<double>::quiet_NaN();
+    double stiffness_error = std::numeric_limits<double>::quiet_NaN();
+};
+
+MeasuredRegime measured_regime(const AnyScene& scene, const std::filesystem::path& run);
 
 // Returns 0 when the report is written and at least one method ran to the end, 2 otherwise.
 int compare_command(const CompareCommand& command, std::ostream& out);

@@ -222,6 +222,8 @@ TEST_CASE("grains compare: the predicted I and κ in the header, a force-chain p
     INFO(report);
     CHECK_THAT(report, Catch::Contains("| I (predicted) | 0.025 |"));
     CHECK_THAT(report, Catch::Contains("| κ (predicted) | 10000 |"));
+    CHECK_THAT(report, Catch::Contains("## Regime: predicted and measured"));
+    CHECK_THAT(report, Catch::Contains("| I | 0.025 |"));
     CHECK_THAT(report, Catch::Contains("![md: force chains of the last frame]"));
     const std::string png = test::read_text(command.directory / "compare_shear-md-forces.png");
     CHECK(png.substr(0, 8) == "\x89PNG\r\n\x1a\n");

@@ -1,7 +1,9 @@
 // The regime advisor (problems/cli/regime.hpp): I and κ on known inputs, the table's
 // boundaries, `grains check` on a plane-shear scene, and the numbers a scene does not define.
+#include "core/run_writer.hpp"
 #include "core/scene_reader.hpp"
 #include "problems/cli/regime.hpp"
+#include "problems/compare/compare.hpp"
 #include "tests/support/lattice_scenes.hpp"
 #include "tests/support/text_file.hpp"
 
@@ -236,5 +238,46 @@ TEST_CASE("grains check prints the regime table of a plane-shear scene", "[probl
     CHECK_THAT(report, Catch::Contains("intermediate (0.01 ≤ I ≤ 0.2)"));
     CHECK_THAT(report, Catch::Contains("rigid limit"));
     CHECK_THAT(report, Catch::Contains("not suited: it cannot hold lasting contacts"));
+    std::filesystem::remove_all(regime_scratch("").parent_path());
+}
+
+TEST_CASE("regime: the measured I and κ of a run are the means of its series",
+          "[problems][regime]") {
+    // A run file with the measurements' series written by hand: P alternating 40 and 60
+    // (mean 50), I constant 0.03.
+    const AnyScene any = read_scene_text(test::plane_shear_scene(0.01), "shear.toml");
+    const Scene<2>& scene = std::get<Scene<2>>(any);
+    const std::filesystem::path file = regime_scratch("measured.h5");
+    {
+        RunWriter<2> writer(file, scene, "md", {"pressure", "inertial_number"});
+        for (int k = 0; k < 128; ++k) {
+            const double row[2] = {k % 2 == 0 ? 40.0 : 60.0, 0.03};
+            writer.append_series(0.01 * k, row);
+        }
+        writer.finish("completed");
+    }
+    const MeasuredRegime m = measured_regime(any, file);
+    REQUIRE(m.inertial_number);
+    CHECK(m.inertial_number->mean == Approx(0.03).epsilon(1e-14));
+    REQUIRE(m.pressure);
+    CHECK(m.pressure->mean == Approx(50.0).epsilon(1e-14));
+    // κ = K_N/P̄ = 10⁶/50, its error K_N se/P̄² to first order.
+    CHECK(m.stiffness_number == Approx(2e4).epsilon(1e-14));
+    CHECK(m.stiffness_error ==
+          Approx(2e4 * m.pressure->standard_error / (50.0 + m.pressure->standard_error))
+              .epsilon(1e-9));
+
+    // A run without these series: nothing measured.
+    const std::filesystem::path bare = regime_scratch("bare.h5");
+    {
+        RunWriter<2> writer(bare, scene, "md", {"kinetic_energy"});
+        const double row[1] = {1.0};
+        writer.append_series(0.0, row);
+        writer.finish("completed");
+    }
+    const MeasuredRegime none = measured_regime(any, bare);
+    CHECK_FALSE(none.inertial_number);
+    CHECK_FALSE(none.pressure);
+    CHECK(std::isnan(none.stiffness_number));
     std::filesystem::remove_all(regime_scratch("").parent_path());
 }
