@@ -3,7 +3,8 @@
 //
 // Exit codes: 0 success, 1 bad input (scene file, --set, command line; one line on stderr),
 // 2 the run failed (divergence, output error; the output file keeps what was written; for
-// compare: no method ran to the end), 3 validate: a validation check failed.
+// compare: no method ran to the end; for picture: the picture could not be drawn), 3 validate:
+// a validation check failed.
 #include "core/errors.hpp"
 #include "problems/cli/commands.hpp"
 #include "problems/cli/measure_command.hpp"
