@@ -2,6 +2,7 @@
 // (and one more for each contact across a periodic face), a 3D slab, and the errors.
 #include "core/run_loop.hpp"
 #include "core/run_reader.hpp"
+#include "core/run_writer.hpp"
 #include "core/scene_reader.hpp"
 #include "problems/cli/picture_command.hpp"
 #include "problems/compare/compare.hpp"
@@ -227,5 +228,63 @@ TEST_CASE("grains compare: the predicted I and κ in the header, a force-chain p
     CHECK_THAT(report, Catch::Contains("![md: force chains of the last frame]"));
     const std::string png = test::read_text(command.directory / "compare_shear-md-forces.png");
     CHECK(png.substr(0, 8) == "\x89PNG\r\n\x1a\n");
+    std::filesystem::remove_all(picture_scratch("").parent_path());
+}
+
+TEST_CASE("grains picture: a branch that the file's box does not close is rebuilt from the normal",
+          "[problems][picture]") {
+    if (matplotlib_missing()) {
+        WARN("skipped: /usr/bin/python3 with h5py and matplotlib is not installed");
+        return;
+    }
+    // Two disks (d = 0.8) touching across the periodic face y = 0 of a 4 × 4 box through a
+    // Lees–Edwards offset of 1.5 the file does not hold: x_j + s ⊙ L − x_i = (1.5, −0.8) is not
+    // a contact; the normal (0, −1) and r_i + r_j = 0.8 give the branch (0, −0.8).
+    const AnyScene any = read_scene_text(R"(dimension = 2
+duration = 1
+output_interval = 1
+[box]
+lower = [0, 0]
+upper = [4, 4]
+periodic = [true, true]
+[[grain]]
+position = [1.0, 0.3]
+diameter = 0.8
+density = 1
+[[grain]]
+position = [2.5, 3.5]
+diameter = 0.8
+density = 1
+)",
+                                         "sheared.toml");
+    const Scene<2>& scene = std::get<Scene<2>>(any);
+    const std::filesystem::path file = picture_scratch("sheared.h5");
+    {
+        RunWriter<2> writer(file, scene, "md", {});
+        FrameContacts<2> contacts;
+        contacts.i = {0};
+        contacts.j = {1};
+        contacts.shift = {{0, -1}};
+        contacts.normal = {Vec<2>(0.0, -1.0)};
+        contacts.force = {Vec<2>(0.0, -2.0)};
+        writer.write_frame(scene.initial, contacts);
+        writer.finish("completed");
+    }
+    PictureCommand command;
+    command.run = file;
+    command.output = picture_scratch("sheared.svg");
+    std::ostringstream out;
+    REQUIRE(picture_command(command, out) == 0);
+    const std::string svg = test::read_text(command.output);
+    const std::size_t group = svg.find("<g id=\"force_chains\">");
+    REQUIRE(group != std::string::npos);
+    std::istringstream path(svg.substr(svg.find("d=\"M ", group) + 5));
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    std::string l;
+    path >> x0 >> y0 >> l >> x1 >> y1;
+    REQUIRE(l == "L");
+    // Vertical on the page, 0.8 long (in points: the picture's scale, > 0).
+    CHECK(std::abs(x1 - x0) < 1e-3 * std::abs(y1 - y0));
+    CHECK(std::abs(y1 - y0) > 1.0);
     std::filesystem::remove_all(picture_scratch("").parent_path());
 }
