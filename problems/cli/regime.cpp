@@ -436,7 +436,8 @@ RegimeInputs regime_inputs(const Scene<D>& scene) {
             double centre = 0.0;
             std::size_t count = 0;
             for (std::size_t i = 0; i < scene.grain_count(); ++i) {
-                if (scene.grains.body[i] == static_cast<std::int32_t>(b)) {
+                if (!scene.grains.body.empty() &&
+                    scene.grains.body[i] == static_cast<std::int32_t>(b)) {
                     centre += scene.initial.position[i][gradient];
                     ++count;
                 }
