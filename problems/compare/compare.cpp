@@ -281,7 +281,10 @@ std::optional<BlockedMean> steady_mean(const std::filesystem::path& file, const 
     if (std::find(names.begin(), names.end(), name) == names.end()) {
         return std::nullopt;
     }
-    const std::vector<double> x = reader.read_series(name);
+    // Instants where the quantity has no value (NaN: no contact yet, no grain in the region)
+    // are left out.
+    std::vector<double> x = reader.read_series(name);
+    std::erase_if(x, [](double v) { return !std::isfinite(v); });
     if (x.empty()) {
         return std::nullopt;
     }
@@ -327,6 +330,28 @@ void regime_table(const Scene<D>& scene, const std::vector<const Outcome*>& ran,
                             : m.pressure ? "—"
                                          : "— (no series pressure)");
     }
+    // The measurements (docs/theory/measurements.md) side by side.
+    std::vector<std::vector<std::string>> rows;
+    for (const char* name : {"pressure", "normal_stress", "shear_stress", "effective_friction",
+                             "solid_fraction", "coordination", "rattler_fraction",
+                             "mobilisation", "inertial_number", "velocity_fluctuation"}) {
+        std::vector<std::string> row{name};
+        for (const Outcome* o : ran) {
+            const std::optional<BlockedMean> m = steady_mean(o->file, name);
+            row.push_back(m ? g(m->mean) + " ± " + g(m->standard_error) : "—");
+        }
+        rows.push_back(row);
+    }
+    std::vector<std::string> measured_header{"measurement"};
+    for (const Outcome* o : ran) {
+        measured_header.push_back(o->method);
+    }
+    doc.heading(2, "Measurements");
+    doc.paragraph("Over the region of docs/theory/measurements.md at each output instant: the "
+                  "mean over the steady part of each series (MSER-5 start checked by Geweke's "
+                  "diagnostic, else the second half) ± its standard error by blocking; instants "
+                  "without a value left out. `grains measure RUN.h5` gives every series.");
+    doc.table(measured_header, rows);
     doc.heading(2, "Regime: predicted and measured");
     doc.paragraph("Predicted from the scene's imposed pressure and shear rate "
                   "(docs/theory/regimes.md); measured: the mean over the steady part of each "
