@@ -6,6 +6,7 @@
 #include "problems/cli/report_text.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <span>
@@ -19,6 +20,7 @@ struct SeriesStatistics {
     double start_time = 0.0;
     bool steady = false;    // MSER-5 found a start (or --from was given)
     double used_from = 0.0; // time of the first sample the mean uses
+    bool valued = true;     // the series has a finite value at some instant
     BlockedMean mean;
 };
 
@@ -35,7 +37,7 @@ int measure_command(const MeasureCommand& command, std::ostream& out) {
     } catch (const std::exception& e) {
         throw SceneError(command.run.string() + ": not a grains run file (" + e.what() + ")");
     }
-    const std::vector<double> time = reader->read_series("time");
+    const std::vector<double> all_times = reader->read_series("time");
     std::vector<std::string> names = command.series;
     if (names.empty()) {
         for (const std::string& name : reader->series_names()) {
@@ -53,9 +55,19 @@ int measure_command(const MeasureCommand& command, std::ostream& out) {
     }
     std::vector<SeriesStatistics> table;
     for (const std::string& name : names) {
-        const std::vector<double> x = reader->read_series(name);
+        // Instants where the quantity has no value (NaN: a measurement without contacts or
+        // grains in its region) are left out, with their times.
+        const std::vector<double> all = reader->read_series(name);
+        std::vector<double> x, time;
+        for (std::size_t k = 0; k < all.size() && k < all_times.size(); ++k) {
+            if (std::isfinite(all[k])) {
+                x.push_back(all[k]);
+                time.push_back(all_times[k]);
+            }
+        }
         SeriesStatistics s;
         s.name = name;
+        s.valued = !x.empty();
         std::size_t first = 0;
         if (command.from) {
             first = static_cast<std::size_t>(
@@ -74,12 +86,16 @@ int measure_command(const MeasureCommand& command, std::ostream& out) {
         table.push_back(s);
     }
 
-    out << "run " << command.run.string() << " (" << reader->method() << ", " << time.size()
-        << " rows to t = " << g(time.empty() ? 0.0 : time.back())
+    out << "run " << command.run.string() << " (" << reader->method() << ", " << all_times.size()
+        << " rows to t = " << g(all_times.empty() ? 0.0 : all_times.back())
         << ", status: " << reader->status() << ")\n";
     out << "  series: where its steady state starts; its mean ± standard error (blocking) over "
            "the last 2^k samples of it; τ_int in output intervals\n";
     for (const SeriesStatistics& s : table) {
+        if (!s.valued) {
+            report_text::row(out, s.name, "no value at any instant (NaN throughout)", 22);
+            continue;
+        }
         std::string value =
             (command.from ? "from " + g(s.start_time)
                           : (s.steady ? "steady from " + g(s.start_time) + " (MSER-5)"

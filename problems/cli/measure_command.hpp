@@ -2,7 +2,9 @@
 // `grains measure RUN.h5 [--from T] [--series a,b,…] [--csv FILE]`: the statistics of the series
 // of a run file, finished, failed or killed, without running anything: for each series, where
 // its steady state starts (MSER-5, or --from), and the mean over the steady part with its
-// standard error by blocking (core/time_statistics.hpp, docs/theory/statistics.md).
+// standard error by blocking (core/time_statistics.hpp, docs/theory/statistics.md). Instants
+// where a series has no value (NaN: a measurement without contacts or grains in its region)
+// are left out of its statistics.
 #include <filesystem>
 #include <optional>
 #include <ostream>

@@ -333,8 +333,8 @@ void regime_table(const Scene<D>& scene, const std::vector<const Outcome*>& ran,
     // The measurements (docs/theory/measurements.md) side by side.
     std::vector<std::vector<std::string>> rows;
     for (const char* name : {"pressure", "normal_stress", "shear_stress", "effective_friction",
-                             "solid_fraction", "coordination", "rattler_fraction",
-                             "mobilisation", "inertial_number", "velocity_fluctuation"}) {
+                             "solid_fraction", "coordination", "rattler_fraction", "mobilisation",
+                             "inertial_number", "velocity_fluctuation"}) {
         std::vector<std::string> row{name};
         for (const Outcome* o : ran) {
             const std::optional<BlockedMean> m = steady_mean(o->file, name);

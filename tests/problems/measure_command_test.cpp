@@ -97,6 +97,20 @@ TEST_CASE("measure: --from sets the start of every average", "[problems][measure
     CHECK(out.str().find("over t ≥ 1.69 (32 samples)") != std::string::npos);
 }
 
+TEST_CASE("measure: a series without a value at any instant says so", "[problems][measure]") {
+    // Two grains flying apart never touch: no force-bearing contact, so no fabric, and no
+    // friction, so no mobilisation; their solid fraction (over the extent of the two) has one.
+    MeasureCommand command;
+    command.run = free_fall_run();
+    command.series = {"mobilisation", "fabric_xx", "solid_fraction"};
+    std::ostringstream out;
+    measure_command(command, out);
+    CHECK(out.str().find("mobilisation          no value at any instant") != std::string::npos);
+    CHECK(out.str().find("fabric_xx             no value at any instant") != std::string::npos);
+    CHECK(out.str().find("solid_fraction        no value") == std::string::npos);
+    CHECK(out.str().find("solid_fraction") != std::string::npos);
+}
+
 TEST_CASE("measure: a missing series and a file that is not a run are bad input",
           "[problems][measure]") {
     MeasureCommand command;
