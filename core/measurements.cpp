@@ -467,6 +467,9 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     const double mu = scene_.law.friction, tolerance = scene_.measure.mobilisation_tolerance;
     for (std::size_t c = 0; c < contacts.size(); ++c) {
         const std::uint32_t i = contacts.i[c], j = contacts.j[c];
+        if (j < n && boundary_[i] != 0 && boundary_[j] != 0) {
+            continue; // within the boundary: no part of the sample's stress
+        }
         const Vec<D>& normal = contacts.normal[c];
         const Vec<D>& force = contacts.force[c];
         const double gap_c = contacts.gap.empty() ? 0.0 : contacts.gap[c];
