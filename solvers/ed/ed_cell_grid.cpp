@@ -128,6 +128,63 @@ int CellGrid<D>::stencil(std::uint32_t cell, std::array<Neighbour, 27>& out) con
 }
 
 template <int D>
+int CellGrid<D>::sheared_stencil(std::uint32_t cell, double delta, double margin,
+                                 std::array<ShearedNeighbour, max_sheared_stencil>& out) const {
+    static_assert(D >= 2, "Lees–Edwards shear needs a gradient axis");
+    std::array<Neighbour, 27> base;
+    const int count = stencil(cell, base);
+    const std::uint32_t k0 = coordinate(cell, 0);
+    const std::int64_t m0 = cells_[0];
+    int total = 0;
+    for (int c = 0; c < count; ++c) {
+        const std::array<int, D> s = shift_of_code<D>(base[c].shift);
+        if (s[1] == 0) {
+            ShearedNeighbour& o = out[total++];
+            o.cell = base[c].cell;
+            for (int a = 0; a < D; ++a) {
+                o.shift[a] = s[a];
+            }
+            continue;
+        }
+        // A sliding row: its entry of axis-0 offset 0 (column k0, shift 0, one per row) stands
+        // for the row.
+        if (s[0] != 0 || coordinate(base[c].cell, 0) != k0) {
+            continue;
+        }
+        const std::uint32_t row = base[c].cell - k0 * static_cast<std::uint32_t>(stride_[0]);
+        // Column c' (extended past the period) has its image in
+        // [c' h + s_1 Δ, (c' + 1) h + s_1 Δ): it meets [(k0 − 1) h − margin, (k0 + 2) h + margin)
+        // for c' from k0 − 2 − (s_1 Δ + margin)/h to k0 + 2 + (margin − s_1 Δ)/h, exclusive;
+        // the floor and ceiling take one column more on each side, against rounding.
+        const double shifted = s[1] * delta * inverse_[0];
+        const double reach = margin * inverse_[0];
+        const auto lo = static_cast<std::int64_t>(std::floor(k0 - 2.0 - shifted - reach));
+        const auto hi = static_cast<std::int64_t>(std::ceil(k0 + 2.0 - shifted + reach));
+        for (std::int64_t col = lo; col <= hi; ++col) {
+            const std::int64_t q = col >= 0 ? col / m0 : -((-col + m0 - 1) / m0);
+            const std::int64_t column = col - q * m0;
+            ShearedNeighbour& o = out[total++];
+            o.cell =
+                row + static_cast<std::uint32_t>(column * static_cast<std::int64_t>(stride_[0]));
+            o.shift[0] = static_cast<std::int32_t>(q);
+            for (int a = 1; a < D; ++a) {
+                o.shift[a] = s[a];
+            }
+        }
+    }
+    return total;
+}
+
+template <int D>
+std::uint32_t CellGrid<D>::with_coordinate_of(std::uint32_t cell, int a, double x) const {
+    const double k = std::floor((x - origin_[a]) * inverse_[a]);
+    const double last = static_cast<double>(cells_[a] - 1);
+    const double clamped = std::isnan(k) ? 0.0 : std::min(std::max(k, 0.0), last);
+    return cell - coordinate(cell, a) * static_cast<std::uint32_t>(stride_[a]) +
+           static_cast<std::uint32_t>(clamped) * static_cast<std::uint32_t>(stride_[a]);
+}
+
+template <int D>
 double CellGrid<D>::lower_face(std::uint32_t cell, int a) const {
     const std::uint32_t k = coordinate(cell, a);
     if (k == 0) {

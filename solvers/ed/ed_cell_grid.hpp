@@ -77,6 +77,35 @@ class CellGrid {
     // The 3^D cells around `cell` (itself included) with their shift codes; returns the count.
     int stencil(std::uint32_t cell, std::array<Neighbour, 27>& out) const;
 
+    // Lees–Edwards shear (docs/theory/ed.md, "Lees–Edwards shear"): the images of the rows
+    // across the gradient axis 1 are displaced by s_1 Δ along the flow axis 0. A cell of the
+    // first or last row (on_gradient_edge) has such rows in its stencil; sheared_stencil gives
+    // its rows of s_1 = 0 as stencil() does and, for a row of s_1 ≠ 0, every column whose image
+    // overlaps the cell's neighbourhood along axis 0, [(k − 1) h_0, (k + 2) h_0) widened by
+    // `margin` ≤ h_0 on each side, with its flow-axis shift s_0 (any integer: a column's image
+    // may lie several periods away once Δ is counted). So the stencil stays complete while Δ
+    // moves by less than `margin`. At most 9 columns a row (4 + 2 margin/h_0, plus one each side
+    // for the rounding of the bounds), 2 such rows (× 3 along axis 2) and 9 others: 63 cells.
+    struct ShearedNeighbour {
+        std::uint32_t cell;
+        std::array<std::int32_t, D> shift;
+    };
+    static constexpr int max_sheared_stencil = 64;
+    bool on_gradient_edge(std::uint32_t cell) const {
+        const std::uint32_t k = coordinate(cell, 1);
+        return k == 0 || k + 1 == cells_[1];
+    }
+    int sheared_stencil(std::uint32_t cell, double delta, double margin,
+                        std::array<ShearedNeighbour, max_sheared_stencil>& out) const;
+
+    // The cell that `cell` becomes with its coordinate along axis a set from x_a (clamped into
+    // the edge cells), and a grain moved to another cell.
+    std::uint32_t with_coordinate_of(std::uint32_t cell, int a, double x) const;
+    void move_to(std::uint32_t grain, std::uint32_t cell) {
+        remove(grain);
+        insert(grain, cell);
+    }
+
     // Lower and upper faces of a grain's cell along axis a: −∞ / +∞ for the outer faces of the
     // edge cells of a non-periodic axis.
     double lower_face(std::uint32_t cell, int a) const;

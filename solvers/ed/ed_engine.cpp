@@ -33,8 +33,30 @@ EdEngine<D>::EdEngine(const Scene<D>& scene, const EdModel<D>& model)
         }
     }
     half_skin_ = 0.5 * model.skin * (1.0 - 1e-9); // a hair inside: the shell exit is never late
+    cell_sums_ = scene.cell.defined;
+    if (cell_sums_) {
+        gradient_centre_ = 0.5 * (scene.box.lower[1] + scene.box.upper[1]);
+    }
     for (std::size_t i = 0; i < n_; ++i) {
         any_fixed_ = any_fixed_ || scene.boundary_grain(i);
+    }
+    if (scene.cell.defined && scene.cell.shear_rate != 0.0) {
+        // Lees–Edwards shear (docs/theory/ed.md, "Lees–Edwards shear"). Under gravity the shear
+        // sums lose their closed form in time (dA/dt gains g terms), and a grain of imposed
+        // motion would meet images moving at ±γ̇ L_1 that its program does not know of.
+        const std::string why = " with a Lees–Edwards shear ([cell] shear_rate) is not run by ed";
+        if (scene.gravity.squaredNorm() > 0.0) {
+            throw SceneError("ed: gravity" + why +
+                             " (its shear stress and peculiar energy are "
+                             "integrated in closed form without it): use md");
+        }
+        if (any_fixed_ || !scene.walls.empty()) {
+            throw SceneError("ed: fixed grains, bodies or walls" + why +
+                             " (a sheared cell is a bulk flow; use md for a sheared boundary)");
+        }
+        sheared_ = true;
+        shear_rate_ = scene.cell.shear_rate;
+        shear_speed_ = shear_rate_ * period_[1];
     }
     // Servo axes, v = (F_ext + F)/g_p: for hard grains F is a sum of impulses (Dirac pulses), so
     // the servo's velocity would be a sum of Dirac pulses too, a displacement jump per
@@ -98,12 +120,21 @@ void EdEngine<D>::start() {
     last_partner_.assign(n, std::numeric_limits<std::uint32_t>::max());
     free_mass_ = 0.0;
     std::vector<Vec<D>> position(n);
+    const Cell<D> cell = cell_at(0.0);
     for (std::size_t i = 0; i < n; ++i) {
         Flight<D>& f = flight_[i];
         f.x = s.position[i];
-        scene_.box.wrap(f.x, image_[i]);
-        position[i] = f.x;
         f.v = s.velocity[i];
+        if (scene_.cell.initial_mean_flow && !scene_.boundary_grain(i)) {
+            // As BoundaryMotion::start puts it in the state, bit for bit.
+            f.v += cell.affine_velocity(f.x);
+        }
+        if (sheared_) {
+            f.v += cell.wrap(f.x, image_[i]); // an image across the gradient axis moves at ±γ̇ L_1
+        } else {
+            scene_.box.wrap(f.x, image_[i]);
+        }
+        position[i] = f.x;
         f.t = 0.0;
         f.radius = 0.5 * p.diameter[i];
         const bool fixed = scene_.boundary_grain(i);
@@ -173,6 +204,11 @@ void EdEngine<D>::start() {
 
     const double cutoff = model_.lists ? model_.d_max + model_.skin : model_.d_max;
     grid_.set_up(scene_.box, position, cutoff);
+    if (sheared_) {
+        // A sliding row's stencil is kept for the time the rows take to slide by one cell.
+        shear_margin_ = grid_.cell_size(0);
+        shear_horizon_ = shear_margin_ / std::abs(shear_speed_);
+    }
     for (std::size_t i = 0; i < n; ++i) {
         grid_.insert(static_cast<std::uint32_t>(i), grid_.cell_of_point(position[i]));
     }
@@ -192,7 +228,16 @@ void EdEngine<D>::start() {
     if (model_.renumber_interval > 0) {
         renumber();
     }
-    reset_interval(0.0, s); // reads the velocities of the responding grains only
+    if (scene_.cell.initial_mean_flow) {
+        State<D> moving = s;
+        for (std::uint32_t k = 0; k < n; ++k) {
+            moving.position[scene_index_[k]] = flight_[k].x;
+            moving.velocity[scene_index_[k]] = flight_[k].v;
+        }
+        reset_interval(0.0, moving);
+    } else {
+        reset_interval(0.0, s); // reads the velocities of the responding grains only
+    }
     predict_all();
 }
 
@@ -227,6 +272,7 @@ template <int D>
 void EdEngine<D>::synchronise(double t, State<D>& out) const {
     const std::size_t n = n_;
     out.resize(n, scene_.wall_count(), scene_.bodies.size());
+    const Cell<D> cell = cell_at(t);
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint32_t g = scene_index_[i]; // out is in the scene's order
         const Flight<D>& f = flight_[i];
@@ -242,7 +288,15 @@ void EdEngine<D>::synchronise(double t, State<D>& out) const {
         out.angular_velocity[g] = spin_[i];
         out.orientation[g] = rotated(orientation_[i], spin_[i], t - orientation_time_[i]);
         out.image[g] = image_[i];
-        scene_.box.wrap(out.position[g], out.image[g]);
+        if (sheared_) {
+            out.velocity[g] += cell.wrap(out.position[g], out.image[g]);
+        } else {
+            scene_.box.wrap(out.position[g], out.image[g]);
+        }
+    }
+    if (sheared_) {
+        out.cell.shear_offset = cell.shear_offset;
+        out.cell.shear_wraps = cell.shear_wraps;
     }
     for (std::uint32_t w = 0; w < scene_.wall_count(); ++w) {
         out.wall_point[w] = wall_point(w, t);
@@ -300,6 +354,54 @@ double EdEngine<D>::kinetic_integral(double t) const {
 }
 
 template <int D>
+double EdEngine<D>::peculiar_kinetic_integral(double t) const {
+    const double tau = t - shear_time_;
+    const double g = shear_rate_;
+    return peculiar_integral_ + peculiar_ * tau - 0.5 * g * shear_moment_ * tau * tau +
+           g * g * vertical_ * tau * tau * tau / 6.0;
+}
+
+template <int D>
+double EdEngine<D>::shear_kinetic_integral(double t) const {
+    const double tau = t - shear_time_;
+    return shear_integral_ + shear_moment_ * tau - 0.5 * shear_rate_ * vertical_ * tau * tau;
+}
+
+template <int D>
+double EdEngine<D>::shear_offset(double t, std::int64_t& wraps) const {
+    // Δ_total = γ̇ L_1 t from Δ = 0 at t = 0 (BoundaryMotion::start), wrapped into
+    // [−L_0/2, L_0/2): one product and one rounding, never a sum over events.
+    const double total = shear_speed_ * t;
+    const double L0 = period_[0];
+    double w = std::floor(total / L0 + 0.5);
+    double delta = total - w * L0;
+    if (delta >= 0.5 * L0) {
+        delta -= L0;
+        w += 1.0;
+    } else if (delta < -0.5 * L0) {
+        delta += L0;
+        w -= 1.0;
+    }
+    wraps = static_cast<std::int64_t>(w);
+    return delta;
+}
+
+template <int D>
+Cell<D> EdEngine<D>::cell_at(double t) const {
+    Cell<D> c;
+    c.lower = scene_.box.lower;
+    c.upper = scene_.box.upper;
+    c.periodic = scene_.box.periodic;
+    if (scene_.cell.defined) {
+        c.shear_rate = scene_.cell.shear_rate;
+    }
+    if (sheared_) {
+        c.shear_offset = shear_offset(t, c.shear_wraps);
+    }
+    return c;
+}
+
+template <int D>
 void EdEngine<D>::reset_interval(double t, const State<D>& state) {
     // In the scene's order (state's), whatever the engine's numbering: the same sums bit for bit.
     const GrainProperties& grains = scene_.grains;
@@ -316,6 +418,24 @@ void EdEngine<D>::reset_interval(double t, const State<D>& state) {
     kinetic_time_ = t;
     kinetic_integral_ = 0.0;
     virial_ = 0.0;
+    if (cell_sums_) {
+        double kp = 0.0, a = 0.0, b = 0.0;
+        for (std::size_t g = 0; g < n_; ++g) {
+            if (!scene_.boundary_grain(g)) {
+                const double m = grains.mass[g];
+                Vec<D> dv = state.velocity[g];
+                dv[0] -= shear_rate_ * (state.position[g][1] - gradient_centre_);
+                kp += 0.5 * m * dv.squaredNorm();
+                a += m * dv[0] * dv[1];
+                b += m * dv[1] * dv[1];
+            }
+        }
+        peculiar_ = kp;
+        shear_moment_ = a;
+        vertical_ = b;
+        shear_time_ = t;
+        peculiar_integral_ = shear_integral_ = shear_virial_ = 0.0;
+    }
     std::fill(wall_impulse_.begin(), wall_impulse_.end(), Vec<D>::Zero());
     std::fill(body_impulse_.begin(), body_impulse_.end(), Vec<D>::Zero());
     std::fill(body_angular_impulse_.begin(), body_angular_impulse_.end(), zero_spin<D>());

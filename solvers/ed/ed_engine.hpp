@@ -69,6 +69,14 @@
 //                centre; the boundary work 𝒲 sums −P·ū, ū the mean of the contact point's
 //                velocity before and after the collision.
 //
+// Lees–Edwards shear (docs/theory/ed.md, "Lees–Edwards shear"; cell lists only): the images
+// across the gradient axis sit at s ⊙ L + s_1 Δ(t) e_0 and move at s_1 γ̇ L_1 e_0, so pair
+// flights stay linear; a grain of an edge row searches the sliding row's columns within one cell
+// of its neighbourhood and no further than the time Δ takes to move one cell (a shear event,
+// then it predicts again); a grain crossing the gradient face becomes its image (shifted by
+// −Δ along x, its x velocity lowered by γ̇ L_1, the kinetic energy change the cell's work), and
+// a collision with a sliding image sees its velocity jump, whose work −P·J is the cell's too.
+//
 // Failure (RunFailure): inelastic collapse (a grain's collision rate above the bound, tested on
 // blocks of collapse_block collisions), an overlap beyond round-off (a missed collision), a
 // non-finite impulse, or more events in one output interval than the watchdog allows. The engine
@@ -87,6 +95,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -102,7 +111,7 @@ struct alignas(D == 3 ? 64 : 16) Flight {
 };
 static_assert(sizeof(Flight<2>) == 48 && sizeof(Flight<3>) == 64);
 
-enum class EventKind : std::uint8_t { none, grain, wall, crossing, rebuild, breakpoint };
+enum class EventKind : std::uint8_t { none, grain, wall, crossing, rebuild, breakpoint, shear };
 
 struct Event {
     std::uint32_t partner = 0;         // grain, or wall index
@@ -131,6 +140,7 @@ struct EdCounts {
     std::uint64_t crossings = 0;        // cell crossings (cell lists)
     std::uint64_t rebuilds = 0;         // neighbour-list rebuilds (neighbour lists)
     std::uint64_t grain_collisions = 0; // Σ over free grains of their collisions
+    std::uint64_t shear_checks = 0;     // Lees–Edwards: stencils renewed as the rows slid
 };
 
 // The calendar ed runs with: the 4-ary heap, as fast as the calendar queue at 10⁴ and 10⁵ grains
@@ -171,6 +181,19 @@ class EdEngine {
     // the free grains, since the last reset_interval(); the latter integrated up to t.
     double virial_sum() const { return virial_; }
     double kinetic_integral(double t) const;
+    // With a [cell] (docs/theory/ed.md, "Lees–Edwards shear"): Σ ℓ_1 P_0 over the grain–grain
+    // collisions of the interval (the collisional part of σ_xy), and the integrals up to t of
+    // the peculiar kinetic energy K_p = Σ m |v − u(x)|²/2 and of Σ m δv_0 δv_1 (δv = v − u(x))
+    // of the free grains.
+    double shear_virial_sum() const { return shear_virial_; }
+    double peculiar_kinetic_integral(double t) const;
+    double shear_kinetic_integral(double t) const;
+    // The Lees–Edwards offset at time t, Δ ∈ [−L_0/2, L_0/2), and its wraps w (Δ_total =
+    // γ̇ L_1 t = Δ + w L_0).
+    double shear_offset(double t, std::int64_t& wraps) const;
+    // The cell at time t: the box, γ̇ and the offset (no strain rates in ed).
+    Cell<D> cell_at(double t) const;
+    bool sheared() const { return sheared_; }
     // Starts a new interval at time t; the translational energy and momentum of the free grains
     // are reset from `state` (the synchronised state at t), which removes their round-off drift.
     void reset_interval(double t, const State<D>& state);
@@ -225,6 +248,7 @@ class EdEngine {
     void wall_moved(std::uint32_t w, std::uint32_t collided);
     void change_segment(std::uint32_t i);
     void cross_face(std::uint32_t i, std::uint8_t face);
+    void cross_gradient_face(std::uint32_t i, int period);
     template <bool Fixed>
     void rebuild_list(std::uint32_t i);
     double crossing_time(std::uint32_t i, const Vec<D>& a, std::uint8_t& face) const;
@@ -235,6 +259,10 @@ class EdEngine {
     std::string body_name(std::uint32_t body) const;
     bool free_grain(std::uint32_t i) const { return !fixed_[i]; }
     void integrate_kinetic(double t);
+    void integrate_shear(double t);
+    // A free grain's terms of the shear sums: m |δv|²/2, m δv_0 v_1 and m v_1².
+    std::array<double, 3> shear_terms(std::uint32_t i) const;
+    void add_shear_terms(std::uint32_t i, double sign);
     void count_collision(std::uint32_t i);
     void record(std::uint32_t i, std::uint32_t j, const std::array<std::int32_t, D>& shift,
                 const Vec<D>& normal, const Impact<D>& impact);
@@ -281,6 +309,17 @@ class EdEngine {
     Vec<D> inverse_period_ = Vec<D>::Zero(); // 1/L_a on periodic axes, 0 elsewhere
     std::array<Vec<D>, 27> offset_{};        // s ⊙ L by shift code
     double half_skin_ = 0.0;                 // shell radius of the lists
+
+    // Lees–Edwards shear (docs/theory/ed.md, "Lees–Edwards shear"): γ̇, the images' speed
+    // γ̇ L_1 across the gradient axis, the margin of a sliding row's stencil (one cell along
+    // axis 0) and the time the rows take to slide by it.
+    bool sheared_ = false;
+    bool cell_sums_ = false; // a [cell]: the shear sums are kept
+    double shear_rate_ = 0.0;
+    double shear_speed_ = 0.0;
+    double shear_margin_ = 0.0;
+    double shear_horizon_ = std::numeric_limits<double>::infinity();
+    double gradient_centre_ = 0.0; // c_1
 
     // Per grain (n): the hot flight records, the counters, the scheduled events.
     std::vector<Flight<D>, CacheAligned<Flight<D>>> flight_;
@@ -337,6 +376,16 @@ class EdEngine {
     double free_mass_ = 0.0;
     double kinetic_time_ = 0.0;
     double kinetic_integral_ = 0.0; // ∫ Σ m v²/2 dt since the interval started
+    // Shear sums of the free grains at shear_time_ (a [cell] only): K_p, A = Σ m δv_0 v_1,
+    // B = Σ m v_1², and the integrals of K_p and A; between events dK_p/dt = −γ̇ A and
+    // dA/dt = −γ̇ B (no gravity under shear), B constant.
+    double shear_virial_ = 0.0;
+    double peculiar_ = 0.0;
+    double shear_moment_ = 0.0;
+    double vertical_ = 0.0;
+    double shear_time_ = 0.0;
+    double peculiar_integral_ = 0.0;
+    double shear_integral_ = 0.0;
 
     std::vector<CollisionRecord<D>> records_; // ring of model.frame_collisions
     std::size_t record_next_ = 0;

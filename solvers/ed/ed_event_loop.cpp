@@ -115,6 +115,9 @@ void EdEngine<D>::loop(double until) {
         case EventKind::rebuild:
             rebuild_list<Fixed>(i);
             break;
+        case EventKind::shear:
+            ++counts_.shear_checks;
+            break;
         case EventKind::none:
             break;
         }
@@ -196,7 +199,9 @@ void EdEngine<D>::predict(std::uint32_t i) {
         }
     }
 
-    auto test = [&](std::uint32_t j, std::uint32_t code) {
+    // j's image at `offset` from j; with Jump, moving at `jump` along the flow axis relative to
+    // j (Lees–Edwards: s_1 γ̇ L_1), so that the relative motion stays linear.
+    auto test = [&]<bool Jump>(std::uint32_t j, const Vec<D>& offset, double jump) {
         if (j == i) {
             return;
         }
@@ -225,8 +230,11 @@ void EdEngine<D>::predict(std::uint32_t i) {
                 vj += dtj * gravity_;
             }
         }
-        const Vec<D> l0 = xj + offset_[code] - fi.x;
-        const Vec<D> u = vj - fi.v;
+        const Vec<D> l0 = xj + offset - fi.x;
+        Vec<D> u = vj - fi.v;
+        if constexpr (Jump) {
+            u[0] += jump;
+        }
         const double sigma = fi.radius + fj.radius;
         double tau;
         const Vec<D> da = aj - ai;
@@ -254,7 +262,34 @@ void EdEngine<D>::predict(std::uint32_t i) {
             __builtin_prefetch(&flight_[NeighbourLists::grain_of(*e)]);
         }
         for (const std::uint32_t* e = lists_.begin(i); e != end; ++e) {
-            test(NeighbourLists::grain_of(*e), NeighbourLists::shift_of(*e));
+            test.template operator()<false>(NeighbourLists::grain_of(*e),
+                                            offset_[NeighbourLists::shift_of(*e)], 0.0);
+        }
+    } else if (sheared_ && grid_.on_gradient_edge(grid_.cell(i))) {
+        // Lees–Edwards: the rows across the gradient axis slide at γ̇ L_1; their stencil at
+        // Δ(now) holds every image that comes near while Δ moves by less than one cell, so the
+        // search stops there (a shear event: the grain predicts again with the rows moved).
+        if (shear_horizon_ < tmin) {
+            tmin = shear_horizon_;
+            event = {0, 0, EventKind::shear, 0};
+        }
+        std::int64_t wraps = 0;
+        const double delta = shear_offset(now_, wraps);
+        std::array<typename CellGrid<D>::ShearedNeighbour, CellGrid<D>::max_sheared_stencil>
+            stencil;
+        const int cells = grid_.sheared_stencil(grid_.cell(i), delta, shear_margin_, stencil);
+        for (int c = 0; c < cells; ++c) {
+            const auto& s = stencil[c].shift;
+            Vec<D> offset;
+            for (int a = 0; a < D; ++a) {
+                offset[a] = s[a] * period_[a];
+            }
+            offset[0] += s[1] * delta;
+            const double jump = s[1] * shear_speed_;
+            for (std::uint32_t j = grid_.first(stencil[c].cell); j != CellGrid<D>::empty;
+                 j = grid_.next(j)) {
+                test.template operator()<true>(j, offset, jump);
+            }
         }
     } else {
         std::array<typename CellGrid<D>::Neighbour, 27> stencil;
@@ -262,7 +297,7 @@ void EdEngine<D>::predict(std::uint32_t i) {
         for (int c = 0; c < cells; ++c) {
             for (std::uint32_t j = grid_.first(stencil[c].cell); j != CellGrid<D>::empty;
                  j = grid_.next(j)) {
-                test(j, stencil[c].shift);
+                test.template operator()<false>(j, offset_[stencil[c].shift], 0.0);
             }
         }
     }
@@ -325,6 +360,38 @@ void EdEngine<D>::integrate_kinetic(double t) {
     kinetic_ += gp * tau + 0.5 * mg2 * tau * tau;
     momentum_ += (free_mass_ * tau) * gravity_;
     kinetic_time_ = t;
+    if (cell_sums_) {
+        integrate_shear(t);
+    }
+}
+
+template <int D>
+void EdEngine<D>::integrate_shear(double t) {
+    // K_p(τ) = K_p − γ̇ A τ + γ̇² B τ²/2, A(τ) = A − γ̇ B τ (free flight, no gravity).
+    peculiar_integral_ = peculiar_kinetic_integral(t);
+    shear_integral_ = shear_kinetic_integral(t);
+    const double tau = t - shear_time_;
+    const double g = shear_rate_;
+    peculiar_ += -g * shear_moment_ * tau + 0.5 * g * g * vertical_ * tau * tau;
+    shear_moment_ -= g * vertical_ * tau;
+    shear_time_ = t;
+}
+
+template <int D>
+std::array<double, 3> EdEngine<D>::shear_terms(std::uint32_t i) const {
+    const Flight<D>& f = flight_[i];
+    const double m = mass_[i];
+    Vec<D> dv = f.v;
+    dv[0] -= shear_rate_ * (f.x[1] - gradient_centre_);
+    return {0.5 * m * dv.squaredNorm(), m * dv[0] * dv[1], m * dv[1] * dv[1]};
+}
+
+template <int D>
+void EdEngine<D>::add_shear_terms(std::uint32_t i, double sign) {
+    const std::array<double, 3> terms = shear_terms(i);
+    peculiar_ += sign * terms[0];
+    shear_moment_ += sign * terms[1];
+    vertical_ += sign * terms[2];
 }
 
 template <int D>
@@ -373,8 +440,21 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     // The image of j that touches i is the nearest one (at contact |ℓ_a| ≤ σ < L_a/2).
     Vec<D> l = fj.x - fi.x;
     std::array<std::int32_t, D> shift{};
+    double jump = 0.0; // Lees–Edwards: the velocity of j's image relative to j, along axis 0
+    if (sheared_) {
+        // The gradient axis first: an image across it is displaced by s_1 Δ along the flow
+        // axis (Cell::offset) and moves at s_1 γ̇ L_1 (Cell::velocity_jump).
+        const double k = std::nearbyint(l[1] * inverse_period_[1]);
+        l[1] -= k * period_[1];
+        shift[1] = -static_cast<std::int32_t>(k);
+        if (shift[1] != 0) {
+            std::int64_t wraps = 0;
+            l[0] += shift[1] * shear_offset(now_, wraps);
+            jump = shift[1] * shear_speed_;
+        }
+    }
     for (int a = 0; a < D; ++a) {
-        if (period_[a] > 0.0) {
+        if (period_[a] > 0.0 && (a != 1 || !sheared_)) {
             const double k = std::nearbyint(l[a] * inverse_period_[a]);
             l[a] -= k * period_[a];
             shift[a] = -static_cast<std::int32_t>(k);
@@ -392,9 +472,13 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     }
     ++counts_.collisions;
     const Vec<D> n = l / distance;
-    const double gn = std::min(l.dot(fj.v - fi.v), 0.0) / distance;
+    Vec<D> vj = fj.v; // of the image that touches i
+    if (jump != 0.0) {
+        vj[0] += jump;
+    }
+    const double gn = std::min(l.dot(vj - fi.v), 0.0) / distance;
     ImpactBody<D> bi{fi.v, spin_[i], inverse_mass_[i], inverse_inertia_[i], fi.radius};
-    ImpactBody<D> bj{fj.v, spin_[j], inverse_mass_[j], inverse_inertia_[j], fj.radius};
+    ImpactBody<D> bj{vj, spin_[j], inverse_mass_[j], inverse_inertia_[j], fj.radius};
     // A grain of a massive body: the body's inverse mass W = diag(w) (docs/theory/ed.md,
     // "Driven boundaries"), isotropic (w = 1/M on every axis: Walton's law with m_j = M and no
     // rotation) or, with velocity axes, seen along n only (n·W n, smooth collisions).
@@ -422,6 +506,12 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
         fail_impulse(i, j);
     }
     integrate_kinetic(now_);
+    if (cell_sums_) {
+        add_shear_terms(i, -1.0);
+        if (!fixed_j) {
+            add_shear_terms(j, -1.0);
+        }
+    }
     const double before =
         fi.v.squaredNorm() * mass_[i] + (fixed_j ? 0.0 : fj.v.squaredNorm() * mass_[j]);
     apply_impulse<D>(n, impact, bi, bj);
@@ -439,6 +529,12 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     last_partner_[j] = i;
     if (!fixed_j) {
         fj.v = bj.v;
+        if (jump != 0.0) {
+            // Back to j's own velocity; the work of the sliding image on the pair, −P·s_1 γ̇ L_1
+            // e_0, goes to the boundary (the kinetic energy changes by −𝒟 − P·J).
+            fj.v[0] -= jump;
+            boundary_work_ -= impact.impulse[0] * jump;
+        }
         last_collision_[j] = now_;
         kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] + fj.v.squaredNorm() * mass_[j] - before);
     } else {
@@ -466,6 +562,13 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     }
     dissipated_ += impact.dissipated;
     virial_ += l.dot(impact.impulse);
+    if (cell_sums_) {
+        add_shear_terms(i, 1.0);
+        if (!fixed_j) {
+            add_shear_terms(j, 1.0);
+        }
+        shear_virial_ += l[1] * impact.impulse[0];
+    }
     record(i, j, shift, n, impact);
     return moved;
 }
@@ -523,9 +626,15 @@ bool EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
         fail_impulse(i, body);
     }
     integrate_kinetic(now_);
+    if (cell_sums_) {
+        add_shear_terms(i, -1.0);
+    }
     const double before = fi.v.squaredNorm() * mass_[i];
     apply_impulse<D>(n, impact, bi, bw);
     fi.v = bi.v;
+    if (cell_sums_) {
+        add_shear_terms(i, 1.0);
+    }
     if (impact.rough) {
         rotate_to(i, now_);
         spin_[i] = bi.w;
@@ -599,10 +708,59 @@ void EdEngine<D>::cross_face(std::uint32_t i, std::uint8_t face) {
     const int axis = face / 2;
     const int period = grid_.move_across(i, axis, (face & 1) != 0);
     if (period != 0) {
-        flight_[i].x[axis] -= period * period_[axis];
-        image_[i][axis] += period;
+        if (axis == 1 && sheared_) {
+            cross_gradient_face(i, period);
+        } else {
+            flight_[i].x[axis] -= period * period_[axis];
+            image_[i][axis] += period;
+        }
     }
     ++counts_.crossings;
+}
+
+template <int D>
+void EdEngine<D>::cross_gradient_face(std::uint32_t i, int period) {
+    // The grain becomes its image across the gradient axis (core/cell.hpp, Cell::wrap):
+    // x_1 −= k L_1, x_0 −= k Δ(now) wrapped along the flow axis, v_0 −= k γ̇ L_1, the image
+    // counters as Cell::wrap counts them (n_0 −= k w for Δ's wraps). Its physical trajectory is
+    // unchanged, so its partners' predictions stay valid (no counter change), and so do its
+    // peculiar velocity and the shear sums; its lab kinetic energy changes by
+    // m (v_0 δv_0 + δv_0²/2), work of the cell (as in md).
+    Flight<D>& f = flight_[i];
+    std::int64_t wraps = 0;
+    const double delta = shear_offset(now_, wraps);
+    f.x[1] -= period * period_[1];
+    // On the face to round-off: kept inside the cell, so that the state reports the grain
+    // with the velocity it now has (a hair outside, synchronise would wrap it back and undo
+    // the jump).
+    if (f.x[1] < scene_.box.lower[1]) {
+        f.x[1] = scene_.box.lower[1];
+    } else if (f.x[1] >= scene_.box.upper[1]) {
+        f.x[1] = std::nextafter(scene_.box.upper[1], scene_.box.lower[1]);
+    }
+    image_[i][1] += period;
+    f.x[0] -= period * delta;
+    image_[i][0] -= static_cast<std::int32_t>(period * wraps);
+    const double lower = scene_.box.lower[0];
+    double k = std::floor((f.x[0] - lower) * inverse_period_[0]);
+    f.x[0] -= k * period_[0];
+    if (f.x[0] >= scene_.box.upper[0]) {
+        f.x[0] -= period_[0];
+        k += 1.0;
+    } else if (f.x[0] < lower) {
+        f.x[0] += period_[0];
+        k -= 1.0;
+    }
+    image_[i][0] += static_cast<std::int32_t>(k);
+    const double dv = -period * shear_speed_;
+    integrate_kinetic(now_);
+    const double m = mass_[i];
+    const double gain = m * (f.v[0] * dv + 0.5 * dv * dv);
+    kinetic_ += gain;
+    momentum_[0] += m * dv;
+    boundary_work_ += gain;
+    f.v[0] += dv;
+    grid_.move_to(i, grid_.with_coordinate_of(grid_.cell(i), 0, f.x[0]));
 }
 
 template <int D>
@@ -664,6 +822,10 @@ template void EdEngine<2>::record(std::uint32_t, std::uint32_t, const std::array
 template bool EdEngine<2>::collide_wall(std::uint32_t, std::uint32_t);
 template void EdEngine<2>::change_segment(std::uint32_t);
 template void EdEngine<2>::cross_face(std::uint32_t, std::uint8_t);
+template void EdEngine<2>::cross_gradient_face(std::uint32_t, int);
+template void EdEngine<2>::integrate_shear(double);
+template std::array<double, 3> EdEngine<2>::shear_terms(std::uint32_t) const;
+template void EdEngine<2>::add_shear_terms(std::uint32_t, double);
 template void EdEngine<3>::predict_all();
 template void EdEngine<3>::run_until(double);
 template double EdEngine<3>::crossing_time(std::uint32_t, const Vec<3>&, std::uint8_t&) const;
@@ -675,5 +837,9 @@ template void EdEngine<3>::record(std::uint32_t, std::uint32_t, const std::array
 template bool EdEngine<3>::collide_wall(std::uint32_t, std::uint32_t);
 template void EdEngine<3>::change_segment(std::uint32_t);
 template void EdEngine<3>::cross_face(std::uint32_t, std::uint8_t);
+template void EdEngine<3>::cross_gradient_face(std::uint32_t, int);
+template void EdEngine<3>::integrate_shear(double);
+template std::array<double, 3> EdEngine<3>::shear_terms(std::uint32_t) const;
+template void EdEngine<3>::add_shear_terms(std::uint32_t, double);
 
 } // namespace grains::ed

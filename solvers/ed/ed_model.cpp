@@ -111,17 +111,30 @@ EdModel<D> make_ed_model(const Scene<D>& scene) {
 
     // Neighbours.
     const bool gravity = scene.gravity.squaredNorm() > 0.0;
+    const bool sheared = scene.cell.defined && scene.cell.shear_rate != 0.0;
     switch (scene.ed.neighbours) {
     case EdNeighbours::cells:
         model.lists = false;
         model.neighbours_why = "cell lists ([ed] neighbours = \"cells\")";
         break;
     case EdNeighbours::lists:
+        if (sheared) {
+            // A list entry keeps one image at a fixed shift; under Lees–Edwards shear the images
+            // across the gradient axis slide past at γ̇ L_1, so a list would be stale within
+            // skin / (γ̇ L_1): the cells follow the sliding rows instead (docs/theory/ed.md,
+            // "Lees–Edwards shear").
+            throw SceneError("ed: [ed] neighbours = \"lists\" with a Lees–Edwards shear "
+                             "([cell] shear_rate): ed follows the sliding images with cell "
+                             "lists only; use neighbours = \"cells\" or \"auto\"");
+        }
         model.lists = true;
         model.neighbours_why = "neighbour lists ([ed] neighbours = \"lists\")";
         break;
     case EdNeighbours::automatic:
-        if (gravity) {
+        if (sheared) {
+            model.lists = false;
+            model.neighbours_why = "cell lists (automatic: Lees–Edwards shear)";
+        } else if (gravity) {
             model.lists = false;
             model.neighbours_why = "cell lists (automatic: gravity)";
         } else if (model.solid_fraction >= lists_solid_fraction(D)) {

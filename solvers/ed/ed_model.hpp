@@ -7,7 +7,7 @@
 //                   Hertz parameters and cohesion are ignored (rigid grains, κ → ∞) and listed;
 //   neighbours      neighbour lists when the scene is dense and without gravity (φ ≥
 //                   lists_solid_fraction(D)), cell lists otherwise; [ed] neighbours forces
-//                   either;
+//                   either; cell lists always under Lees–Edwards shear (lists refused);
 //   skin            of the neighbour lists: [ed] skin, else skin_fraction × the largest
 //                   diameter, kept below L_a − d_max on periodic axes (so that a grain meets
 //                   images of shift −1, 0, +1 only);

@@ -10,19 +10,17 @@ template <int D>
 EventDriven<D>::EventDriven(const Scene<D>& scene)
     : scene_(scene), model_(make_ed_model(scene)), engine_(scene, model_) {
     // A stress-controlled cell needs a stress at every instant, which hard grains have only as
-    // a time average of impulses; Lees–Edwards shear and imposed strain rates are exact for
-    // hard grains (images in linear motion) but not built into ed's event calendar yet.
-    if (scene.cell.moving()) {
-        throw SceneError(scene.cell.any_stress_axis()
-                             ? "ed: a [cell] stress axis follows an instantaneous stress, which "
-                               "hard grains do not have (their stress is a time average of "
-                               "impulses): use md or cd"
-                             : "ed: a moving [cell] (strain rates, Lees–Edwards shear) is not run "
-                               "by ed in this build: use md");
+    // a time average of impulses; a strain rate changes the volume, and ed is exact only at
+    // constant volume (its cells, offsets and collision times are those of a fixed box). The
+    // Lees–Edwards shear keeps the volume: ed runs it (docs/theory/ed.md, "Lees–Edwards shear").
+    const std::string refused = cell_refusal(scene);
+    if (!refused.empty()) {
+        throw SceneError(refused);
     }
     // The engine's constructor refuses what ed does not run (servo axes, rough collisions with a
     // partly massive body).
     if (scene.box.defined) {
+        // The cell's volume with a [cell] (its box: ed runs constant-volume cells only).
         volume_ = 1.0;
         for (int a = 0; a < D; ++a) {
             volume_ *= scene.box.upper[a] - scene.box.lower[a];
@@ -31,7 +29,27 @@ EventDriven<D>::EventDriven(const Scene<D>& scene)
 }
 
 template <int D>
+std::string EventDriven<D>::cell_refusal(const Scene<D>& scene) {
+    if (!scene.cell.defined) {
+        return {};
+    }
+    if (scene.cell.any_stress_axis()) {
+        return "ed: a [cell] stress axis follows an instantaneous stress, which hard grains do "
+               "not have (their stress is a time average of impulses): use md or cd";
+    }
+    if (scene.cell.strain_rate != Vec<D>::Zero()) {
+        return "ed: a [cell] strain rate changes the volume, and ed is exact only at constant "
+               "volume (its cells, image offsets and collision times are those of a fixed "
+               "cell; the Lees–Edwards shear_rate keeps the volume and runs): use md";
+    }
+    return {};
+}
+
+template <int D>
 std::string EventDriven<D>::cannot_run_reason() const {
+    if (std::string refused = cell_refusal(scene_); !refused.empty()) {
+        return refused;
+    }
     const bool inelastic = scene_.law.restitution < 1.0 && model_.tc <= 0.0;
     if (!inelastic || !(scene_.gravity.squaredNorm() > 0.0) || scene_.grain_count() == 0) {
         return {};
@@ -49,24 +67,28 @@ std::string EventDriven<D>::cannot_run_reason() const {
 
 template <int D>
 std::vector<std::string> EventDriven<D>::series_names() const {
-    return {"events",
-            "collisions",
-            "wall_collisions",
-            "tc_elastic_collisions",
-            "collisions_per_grain",
-            "pressure",
-            "dissipated_energy",
-            "boundary_work",
-            "energy_balance"};
+    std::vector<std::string> names{"events",
+                                   "collisions",
+                                   "wall_collisions",
+                                   "tc_elastic_collisions",
+                                   "collisions_per_grain",
+                                   "pressure",
+                                   "dissipated_energy",
+                                   "boundary_work",
+                                   "energy_balance"};
+    if (scene_.cell.defined) {
+        names.push_back("shear_stress_xy");
+    }
+    return names;
 }
 
 template <int D>
 void EventDriven<D>::start(State<D>& state) {
     engine_.set_progress([this](double t) { this->report_progress(t); });
     engine_.set_stop(this->stop_flag());
-    // The boundary's state (its cell, wall and body arrays) before the engine's own (ed flies
-    // from the scene's initial state, which a moving cell's mean flow would change: ed refuses
-    // moving cells).
+    // The boundary's state (its cell, wall and body arrays) before the engine's own. The engine
+    // flies from the scene's initial state and adds the cell's initial mean flow itself, bit for
+    // bit as BoundaryMotion::start does here.
     BoundaryMotion<D>(scene_).start(state);
     engine_.start();
     engine_.synchronise(0.0, state);
@@ -74,18 +96,28 @@ void EventDriven<D>::start(State<D>& state) {
     interval_start_ = 0.0;
     interval_ = 0.0;
     pressure_ = std::numeric_limits<double>::quiet_NaN();
+    shear_stress_ = std::numeric_limits<double>::quiet_NaN();
 }
 
 template <int D>
 void EventDriven<D>::close_interval(double t) {
     // P = [ (1/Δt) ∫ Σ m v² dt + (1/Δt) Σ ℓ·P_j ] / (D V): kinetic and collisional virial parts,
     // time averages over the interval (docs/theory/ed.md, "Pressure").
+    // Under shear the kinetic part is that of the peculiar velocities v − u(x) (the mean flow
+    // carries no pressure), and σ_xy = [∫ Σ m δv_0 δv_1 dt + Σ ℓ_1 P_0] / (Δt V)
+    // (docs/theory/ed.md, "Lees–Edwards shear").
     interval_ = t - interval_start_;
     if (interval_ > 0.0) {
-        const double kinetic = 2.0 * engine_.kinetic_integral(t);
+        const double kinetic = 2.0 * (engine_.sheared() ? engine_.peculiar_kinetic_integral(t)
+                                                        : engine_.kinetic_integral(t));
         pressure_ = (kinetic + engine_.virial_sum()) / (interval_ * D * volume_);
+        if (scene_.cell.defined) {
+            shear_stress_ = (engine_.shear_kinetic_integral(t) + engine_.shear_virial_sum()) /
+                            (interval_ * volume_);
+        }
     } else {
         pressure_ = std::numeric_limits<double>::quiet_NaN();
+        shear_stress_ = std::numeric_limits<double>::quiet_NaN();
     }
 }
 
@@ -167,6 +199,9 @@ void EventDriven<D>::series_values(std::span<double> out) const {
     out[6] = engine_.dissipated_energy();
     out[7] = engine_.boundary_work();
     out[8] = mechanical + engine_.dissipated_energy() - engine_.boundary_work();
+    if (scene_.cell.defined) {
+        out[9] = shear_stress_;
+    }
 }
 
 template <int D>

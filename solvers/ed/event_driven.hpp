@@ -14,7 +14,8 @@
 // (grain–grain) and wall_collisions (cumulated), tc_elastic_collisions, collisions_per_grain (the
 // mean over free grains of their collisions so far), pressure (kinetic + collisional virial over
 // the last output interval), dissipated_energy, boundary_work and energy_balance
-// (E_k + E_g + 𝒟 − 𝒲, constant to round-off).
+// (E_k + E_g + 𝒟 − 𝒲, constant to round-off); with a [cell], shear_stress_xy (σ_xy over the
+// last output interval, kinetic from the peculiar velocities + collisional).
 //
 // Frames: the grains at the output instant. Contacts are instantaneous, so a frame's contacts are
 // the collisions of the interval that ends at it (the last [ed] frame_collisions of them), each
@@ -58,6 +59,9 @@ class EventDriven final : public Method<D> {
     const EdModel<D>& model() const { return model_; }
     const ed::EdEngine<D>& engine() const { return engine_; }
 
+    // Why ed cannot run the scene's [cell] (stress axes, strain rates), or empty.
+    static std::string cell_refusal(const Scene<D>& scene);
+
   private:
     void close_interval(double t);
     void write_loads(State<D>& state) const;
@@ -67,8 +71,9 @@ class EventDriven final : public Method<D> {
     ed::EdEngine<D> engine_;
     const State<D>* state_ = nullptr; // the state of the last advance, for series_values
     double interval_start_ = 0.0;
-    double interval_ = 0.0;                                      // length of the last interval
-    double pressure_ = std::numeric_limits<double>::quiet_NaN(); // over the last interval
+    double interval_ = 0.0;                                          // length of the last interval
+    double pressure_ = std::numeric_limits<double>::quiet_NaN();     // over the last interval
+    double shear_stress_ = std::numeric_limits<double>::quiet_NaN(); // σ_xy, likewise
     double volume_ = std::numeric_limits<double>::quiet_NaN();
 };
 
