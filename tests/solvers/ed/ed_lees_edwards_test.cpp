@@ -12,6 +12,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -257,6 +258,94 @@ TEST_CASE("ed: a grain crossing the Lees-Edwards boundary shifts by the offset a
     CHECK(st.image[0][1] == 6); // the sixth crossing at t = 41 exactly, the last instant
     // The kinetic energy the jumps changed is the cell's work: E_k − 𝒲 stays at E_k(0).
     CHECK(le_ed_series(ed, "energy_balance") == Approx(balance0).epsilon(1e-12));
+}
+
+namespace {
+
+// Every image within the cutoff of every grain, at offsets Δ + δ for |δ| < margin, is in the
+// grain's sheared stencil, and no (grain, image) is there twice: n grains at random in a cell
+// of L, the grid's cells of side ≥ cutoff.
+template <int D>
+void le_ed_check_stencil(const Vec<D>& L, double cutoff, std::size_t n, double delta) {
+    Box<D> box;
+    box.defined = true;
+    box.lower = Vec<D>::Zero();
+    box.upper = L;
+    box.periodic.fill(true);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<Vec<D>> x(n);
+    for (Vec<D>& p : x) {
+        for (int a = 0; a < D; ++a) {
+            p[a] = unit(rng) * L[a];
+        }
+    }
+    ed::CellGrid<D> grid;
+    grid.set_up(box, x, cutoff);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        grid.insert(i, grid.cell_of_point(x[i]));
+    }
+    const double margin = grid.cell_size(0);
+    std::array<typename ed::CellGrid<D>::ShearedNeighbour, ed::CellGrid<D>::max_sheared_stencil>
+        stencil;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        if (!grid.on_gradient_edge(grid.cell(i))) {
+            continue;
+        }
+        const int cells = grid.sheared_stencil(grid.cell(i), delta, margin, stencil);
+        REQUIRE(cells <= ed::CellGrid<D>::max_sheared_stencil);
+        std::vector<std::pair<std::uint32_t, std::array<std::int32_t, D>>> listed;
+        for (int c = 0; c < cells; ++c) {
+            for (std::uint32_t j = grid.first(stencil[c].cell); j != ed::CellGrid<D>::empty;
+                 j = grid.next(j)) {
+                listed.emplace_back(j, stencil[c].shift);
+            }
+        }
+        std::sort(listed.begin(), listed.end());
+        REQUIRE(std::adjacent_find(listed.begin(), listed.end()) == listed.end());
+        for (std::uint32_t j = 0; j < n; ++j) {
+            for (int s2 = (D == 3 ? -1 : 0); s2 <= (D == 3 ? 1 : 0); ++s2) {
+                for (int s1 = -1; s1 <= 1; ++s1) {
+                    for (int s0 = -4; s0 <= 4; ++s0) {
+                        std::array<std::int32_t, D> s{};
+                        s[0] = s0;
+                        s[1] = s1;
+                        if constexpr (D == 3) {
+                            s[2] = s2;
+                        }
+                        bool near = false;
+                        for (const double d : {-0.999 * margin, 0.0, 0.999 * margin}) {
+                            Vec<D> l = x[j] - x[i];
+                            for (int a = 0; a < D; ++a) {
+                                l[a] += s[a] * L[a];
+                            }
+                            l[0] += s1 * (delta + d);
+                            near = near || l.norm() < cutoff;
+                        }
+                        if (near && !(j == i && s0 == 0 && s1 == 0 && s2 == 0)) {
+                            INFO("grain " << i << ", " << j << " image " << s0 << ", " << s1
+                                          << ", Δ = " << delta);
+                            REQUIRE(std::binary_search(listed.begin(), listed.end(),
+                                                       std::make_pair(j, s)));
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+} // namespace
+
+TEST_CASE("ed: sheared cell stencils hold every near image once, at any offset",
+          "[ed][lees_edwards][cells]") {
+    for (const double f : {0.0, -0.5, 0.5 - 1e-15, 0.25, -0.123, 0.4999}) {
+        le_ed_check_stencil<2>(Vec<2>(10.0, 8.0), 1.0, 200, f * 10.0);
+        // One and two cells along the flow axis: a column's image several periods away.
+        le_ed_check_stencil<2>(Vec<2>(2.5, 6.0), 1.2, 30, f * 2.5);
+        le_ed_check_stencil<2>(Vec<2>(1.5, 3.0), 1.2, 8, f * 1.5);
+        le_ed_check_stencil<3>(Vec<3>(6.0, 5.0, 4.0), 1.0, 200, f * 6.0);
+    }
 }
 
 TEST_CASE("ed: the next collision across the sheared boundary is the brute-force earliest",
