@@ -115,6 +115,9 @@ void EdEngine<D>::loop(double until) {
         case EventKind::rebuild:
             rebuild_list<Fixed>(i);
             break;
+        case EventKind::shear:
+            ++counts_.shear_checks;
+            break;
         case EventKind::none:
             break;
         }
@@ -196,7 +199,9 @@ void EdEngine<D>::predict(std::uint32_t i) {
         }
     }
 
-    auto test = [&](std::uint32_t j, std::uint32_t code) {
+    // j's image at `offset` from j; with Jump, moving at `jump` along the flow axis relative to
+    // j (Lees–Edwards: s_1 γ̇ L_1), so that the relative motion stays linear.
+    auto test = [&]<bool Jump>(std::uint32_t j, const Vec<D>& offset, double jump) {
         if (j == i) {
             return;
         }
@@ -225,8 +230,11 @@ void EdEngine<D>::predict(std::uint32_t i) {
                 vj += dtj * gravity_;
             }
         }
-        const Vec<D> l0 = xj + offset_[code] - fi.x;
-        const Vec<D> u = vj - fi.v;
+        const Vec<D> l0 = xj + offset - fi.x;
+        Vec<D> u = vj - fi.v;
+        if constexpr (Jump) {
+            u[0] += jump;
+        }
         const double sigma = fi.radius + fj.radius;
         double tau;
         const Vec<D> da = aj - ai;
@@ -254,7 +262,34 @@ void EdEngine<D>::predict(std::uint32_t i) {
             __builtin_prefetch(&flight_[NeighbourLists::grain_of(*e)]);
         }
         for (const std::uint32_t* e = lists_.begin(i); e != end; ++e) {
-            test(NeighbourLists::grain_of(*e), NeighbourLists::shift_of(*e));
+            test.template operator()<false>(NeighbourLists::grain_of(*e),
+                                            offset_[NeighbourLists::shift_of(*e)], 0.0);
+        }
+    } else if (sheared_ && grid_.on_gradient_edge(grid_.cell(i))) {
+        // Lees–Edwards: the rows across the gradient axis slide at γ̇ L_1; their stencil at
+        // Δ(now) holds every image that comes near while Δ moves by less than one cell, so the
+        // search stops there (a shear event: the grain predicts again with the rows moved).
+        if (shear_horizon_ < tmin) {
+            tmin = shear_horizon_;
+            event = {0, 0, EventKind::shear, 0};
+        }
+        std::int64_t wraps = 0;
+        const double delta = shear_offset(now_, wraps);
+        std::array<typename CellGrid<D>::ShearedNeighbour, CellGrid<D>::max_sheared_stencil>
+            stencil;
+        const int cells = grid_.sheared_stencil(grid_.cell(i), delta, shear_margin_, stencil);
+        for (int c = 0; c < cells; ++c) {
+            const auto& s = stencil[c].shift;
+            Vec<D> offset;
+            for (int a = 0; a < D; ++a) {
+                offset[a] = s[a] * period_[a];
+            }
+            offset[0] += s[1] * delta;
+            const double jump = s[1] * shear_speed_;
+            for (std::uint32_t j = grid_.first(stencil[c].cell); j != CellGrid<D>::empty;
+                 j = grid_.next(j)) {
+                test.template operator()<true>(j, offset, jump);
+            }
         }
     } else {
         std::array<typename CellGrid<D>::Neighbour, 27> stencil;
@@ -262,7 +297,7 @@ void EdEngine<D>::predict(std::uint32_t i) {
         for (int c = 0; c < cells; ++c) {
             for (std::uint32_t j = grid_.first(stencil[c].cell); j != CellGrid<D>::empty;
                  j = grid_.next(j)) {
-                test(j, stencil[c].shift);
+                test.template operator()<false>(j, offset_[stencil[c].shift], 0.0);
             }
         }
     }
@@ -325,6 +360,9 @@ void EdEngine<D>::integrate_kinetic(double t) {
     kinetic_ += gp * tau + 0.5 * mg2 * tau * tau;
     momentum_ += (free_mass_ * tau) * gravity_;
     kinetic_time_ = t;
+    if (cell_sums_) {
+        integrate_shear(t);
+    }
 }
 
 template <int D>
@@ -373,8 +411,21 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     // The image of j that touches i is the nearest one (at contact |ℓ_a| ≤ σ < L_a/2).
     Vec<D> l = fj.x - fi.x;
     std::array<std::int32_t, D> shift{};
+    double jump = 0.0; // Lees–Edwards: the velocity of j's image relative to j, along axis 0
+    if (sheared_) {
+        // The gradient axis first: an image across it is displaced by s_1 Δ along the flow
+        // axis (Cell::offset) and moves at s_1 γ̇ L_1 (Cell::velocity_jump).
+        const double k = std::nearbyint(l[1] * inverse_period_[1]);
+        l[1] -= k * period_[1];
+        shift[1] = -static_cast<std::int32_t>(k);
+        if (shift[1] != 0) {
+            std::int64_t wraps = 0;
+            l[0] += shift[1] * shear_offset(now_, wraps);
+            jump = shift[1] * shear_speed_;
+        }
+    }
     for (int a = 0; a < D; ++a) {
-        if (period_[a] > 0.0) {
+        if (period_[a] > 0.0 && (a != 1 || !sheared_)) {
             const double k = std::nearbyint(l[a] * inverse_period_[a]);
             l[a] -= k * period_[a];
             shift[a] = -static_cast<std::int32_t>(k);
@@ -392,9 +443,13 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     }
     ++counts_.collisions;
     const Vec<D> n = l / distance;
-    const double gn = std::min(l.dot(fj.v - fi.v), 0.0) / distance;
+    Vec<D> vj = fj.v; // of the image that touches i
+    if (jump != 0.0) {
+        vj[0] += jump;
+    }
+    const double gn = std::min(l.dot(vj - fi.v), 0.0) / distance;
     ImpactBody<D> bi{fi.v, spin_[i], inverse_mass_[i], inverse_inertia_[i], fi.radius};
-    ImpactBody<D> bj{fj.v, spin_[j], inverse_mass_[j], inverse_inertia_[j], fj.radius};
+    ImpactBody<D> bj{vj, spin_[j], inverse_mass_[j], inverse_inertia_[j], fj.radius};
     // A grain of a massive body: the body's inverse mass W = diag(w) (docs/theory/ed.md,
     // "Driven boundaries"), isotropic (w = 1/M on every axis: Walton's law with m_j = M and no
     // rotation) or, with velocity axes, seen along n only (n·W n, smooth collisions).
@@ -422,6 +477,12 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
         fail_impulse(i, j);
     }
     integrate_kinetic(now_);
+    if (cell_sums_) {
+        add_shear_terms(i, -1.0);
+        if (!fixed_j) {
+            add_shear_terms(j, -1.0);
+        }
+    }
     const double before =
         fi.v.squaredNorm() * mass_[i] + (fixed_j ? 0.0 : fj.v.squaredNorm() * mass_[j]);
     apply_impulse<D>(n, impact, bi, bj);
@@ -439,6 +500,12 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     last_partner_[j] = i;
     if (!fixed_j) {
         fj.v = bj.v;
+        if (jump != 0.0) {
+            // Back to j's own velocity; the work of the sliding image on the pair, −P·s_1 γ̇ L_1
+            // e_0, goes to the boundary (the kinetic energy changes by −𝒟 − P·J).
+            fj.v[0] -= jump;
+            boundary_work_ -= impact.impulse[0] * jump;
+        }
         last_collision_[j] = now_;
         kinetic_ += 0.5 * (fi.v.squaredNorm() * mass_[i] + fj.v.squaredNorm() * mass_[j] - before);
     } else {
@@ -466,6 +533,13 @@ std::int32_t EdEngine<D>::collide(std::uint32_t i, std::uint32_t j) {
     }
     dissipated_ += impact.dissipated;
     virial_ += l.dot(impact.impulse);
+    if (cell_sums_) {
+        add_shear_terms(i, 1.0);
+        if (!fixed_j) {
+            add_shear_terms(j, 1.0);
+        }
+        shear_virial_ += l[1] * impact.impulse[0];
+    }
     record(i, j, shift, n, impact);
     return moved;
 }
@@ -523,9 +597,15 @@ bool EdEngine<D>::collide_wall(std::uint32_t i, std::uint32_t w) {
         fail_impulse(i, body);
     }
     integrate_kinetic(now_);
+    if (cell_sums_) {
+        add_shear_terms(i, -1.0);
+    }
     const double before = fi.v.squaredNorm() * mass_[i];
     apply_impulse<D>(n, impact, bi, bw);
     fi.v = bi.v;
+    if (cell_sums_) {
+        add_shear_terms(i, 1.0);
+    }
     if (impact.rough) {
         rotate_to(i, now_);
         spin_[i] = bi.w;
@@ -599,8 +679,12 @@ void EdEngine<D>::cross_face(std::uint32_t i, std::uint8_t face) {
     const int axis = face / 2;
     const int period = grid_.move_across(i, axis, (face & 1) != 0);
     if (period != 0) {
-        flight_[i].x[axis] -= period * period_[axis];
-        image_[i][axis] += period;
+        if (axis == 1 && sheared_) {
+            cross_gradient_face(i, period);
+        } else {
+            flight_[i].x[axis] -= period * period_[axis];
+            image_[i][axis] += period;
+        }
     }
     ++counts_.crossings;
 }
