@@ -16,18 +16,19 @@ file(GLOB_RECURSE GRAINS_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_
 set(GRAINS_TESTS_UNOPTIMISED_UNDER_SANITIZERS
   core/boundary_motion_test.cpp
   core/contact_components_test.cpp core/contact_network_test.cpp core/initial_overlaps_test.cpp
-  core/method_test.cpp
+  core/measurements_test.cpp core/method_test.cpp
   core/packing_measures_test.cpp core/run_loop_test.cpp core/run_reader_test.cpp
   core/run_writer_test.cpp core/scene_limits_test.cpp core/scene_reader_test.cpp
   core/scene_test.cpp core/step_grid_test.cpp core/xdmf_test.cpp
   laws/coulomb_test.cpp laws/hertz_damping_test.cpp laws/hertz_impact_test.cpp
   laws/hertz_mindlin_test.cpp laws/linear_dashpot_test.cpp laws/tangential_history_test.cpp
   problems/cli_test.cpp problems/compare_test.cpp problems/measure_command_test.cpp
+  problems/picture_test.cpp problems/regime_test.cpp
   solvers/cd/boundary_test.cpp solvers/cd/collision_test.cpp solvers/cd/coulomb_local_test.cpp
   solvers/cd/cradle_test.cpp solvers/cd/fclib_io_test.cpp
   solvers/cd/incline_test.cpp solvers/cd/pile_test.cpp
   solvers/ed/ed_boundary_test.cpp solvers/ed/event_driven_test.cpp
-  solvers/free/free_flight_test.cpp)
+  solvers/free/free_flight_test.cpp validation/measurements/measurements_test.cpp)
 
 # The test files share their heavy headers (Catch2, Eigen, the solvers' templates): compiled
 # one translation unit per folder (tests/core, tests/solvers/md, ...), they parse them once per
