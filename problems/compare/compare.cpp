@@ -521,6 +521,8 @@ int compare(const Scene<D>& scene, const AnyScene& any, const CompareCommand& co
                              " is not a grain of the scene");
         }
         std::string note;
+        std::error_code absent;
+        std::filesystem::remove(dir / "profiles.png", absent); // drawn anew, or not at all
         if (!command.plots) {
             doc.paragraph("Plots not requested (--no-plots).");
         } else if (run_plots(command, dir, ran, grain, note)) {
@@ -530,6 +532,11 @@ int compare(const Scene<D>& scene, const AnyScene& any, const CompareCommand& co
             doc.image(dir / "grain_velocity.png",
                       "velocity of grain " + std::to_string(grain) + " at each frame");
             doc.image(dir / "contact_force.png", "Σ|F| over the contacts of each frame");
+            if (std::filesystem::exists(dir / "profiles.png")) {
+                doc.image(dir / "profiles.png",
+                          "profiles across the gradient axis, averaged over the second half of "
+                          "the run");
+            }
             force_chain_pictures(command, dir, stem, ran, doc);
         } else {
             doc.paragraph(note);

@@ -10,7 +10,10 @@ writes, in DIR (default: the current directory),
     kinetic_energy.png   the series kinetic_energy against time;
     grain_velocity.png   the velocity components of grain K (default 0) at each frame;
     contact_force.png    Σ|F| over the contacts of each frame (md: the forces at that instant;
-                         cd: percussions / Δt of the step; ed: impulses / Δt of the interval).
+                         cd: percussions / Δt of the step; ed: impulses / Δt of the interval);
+    profiles.png         when every run has /profiles ([measure] layer_thickness): Φ, the mean
+                         flow velocity, δv and I across the gradient axis, averaged over the
+                         second half of the rows (docs/theory/measurements.md).
 Each curve is labelled by the file's `method` attribute (or its name when two runs share one).
 
 The functions below read the layout with h5py alone, for use from other scripts:
@@ -18,6 +21,8 @@ The functions below read the layout with h5py alone, for use from other scripts:
     frames(path)              -> list of frame group names, in order
     grain_velocity(path, k)   -> (frame times, velocities (frames x D))
     contact_force(path)       -> (frame times, Σ|F| per frame)
+    profiles(path, start)     -> (layer centres from the lower bound, {name: mean profile})
+                                 averaged over the rows from the fraction `start` of them
 Debian's python3-h5py and python3-matplotlib (installed by setup.sh) are all it needs.
 """
 import argparse
@@ -60,6 +65,31 @@ def contact_force(path):
             force = g["contacts/force"][()]
             totals.append(float(np.linalg.norm(force, axis=1).sum()) if len(force) else 0.0)
     return np.array(times), np.array(totals)
+
+
+def profiles(path, start=0.5):
+    """Time-averaged profiles of a run file: layer centres measured from the lower end of the
+    layers (the layers follow a moving wall), and the mean over rows of each quantity, the
+    instants without a value (NaN: an empty layer) left out."""
+    with h5py.File(path, "r") as f:
+        if "profiles" not in f:
+            return None
+        g = f["profiles"]
+        axis = int(g.attrs["axis"])
+        rows = len(g["time"])
+        first = min(int(start * rows), max(rows - 1, 0))
+        lower, upper = g["lower"][first:], g["upper"][first:]
+        layers = g["solid_fraction"].shape[1]
+        h = float(np.mean(upper - lower)) / layers
+        flow = 1 if axis == 0 else 0
+        with np.errstate(all="ignore"):
+            out = {
+                "solid_fraction": np.nanmean(g["solid_fraction"][first:], axis=0),
+                "velocity": np.nanmean(g["velocity"][first:, :, flow], axis=0),
+                "velocity_fluctuation": np.nanmean(g["velocity_fluctuation"][first:], axis=0),
+                "inertial_number": np.nanmean(g["inertial_number"][first:], axis=0),
+            }
+    return (np.arange(layers) + 0.5) * h, out
 
 
 def labels(paths):
@@ -124,6 +154,21 @@ def main(argv):
     fig.tight_layout()
     fig.savefig(os.path.join(args.out, "contact_force.png"), dpi=100)
     plt.close(fig)
+
+    measured = [profiles(p) for p in args.runs]
+    if all(m is not None for m in measured):
+        fig, axs = plt.subplots(1, 4, figsize=(12.8, 4.0), sharey=True)
+        titles = {"solid_fraction": "Φ", "velocity": "mean flow velocity",
+                  "velocity_fluctuation": "δv", "inertial_number": "I"}
+        for k, ((y, prof), label) in enumerate(zip(measured, names)):
+            for ax, (name, title) in zip(axs, titles.items()):
+                ax.plot(prof[name], y, STYLES[k % 4], marker=".", label=label)
+                ax.set_xlabel(title)
+        axs[0].set_ylabel("position across the gradient axis")
+        axs[0].legend()
+        fig.tight_layout()
+        fig.savefig(os.path.join(args.out, "profiles.png"), dpi=100)
+        plt.close(fig)
     return 0
 
 
