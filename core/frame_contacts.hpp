@@ -23,6 +23,10 @@ struct FrameContacts {
     std::vector<Vec<D>> force;                      // (m × D)
     std::vector<double> gap;                        // (m) optional: < 0 is an overlap
     std::vector<std::uint8_t> status;               // (m) optional: 0 open, 1 sticking, 2 sliding
+    // False when the method kept only part of the contacts it had (ed: the last
+    // frame_collisions collisions of an interval): sums over the list are then not the total,
+    // and the measurements that need them are NaN (docs/theory/measurements.md).
+    bool complete = true;
 
     std::size_t size() const { return i.size(); }
     void clear() {
@@ -33,6 +37,7 @@ struct FrameContacts {
         force.clear();
         gap.clear();
         status.clear();
+        complete = true;
     }
 };
 

@@ -460,12 +460,19 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
 
     // Contacts: σ_c with each branch weighted by its part inside the region; the layers share
     // each branch by the same rule; mobilisation and fabric over the force-bearing ones.
-    coordination(contacts, state);
-    Tensor<D> contact = Tensor<D>::Zero(), fabric = Tensor<D>::Zero();
+    // A partial list (ed past frame_collisions in an interval) gives no force-based quantity.
+    const bool forces = contacts.complete;
+    if (forces) {
+        coordination(contacts, state);
+    } else {
+        z_ = z_star_ = rattler_fraction_ = nan;
+    }
+    Tensor<D> contact = forces ? Tensor<D>::Zero() : Tensor<D>::Constant(nan);
+    Tensor<D> fabric = Tensor<D>::Zero();
     Vec<D> moment4 = Vec<D>::Zero();
     double fabric_weight = 0.0, bearing_weight = 0.0, limit_weight = 0.0;
     const double mu = scene_.law.friction, tolerance = scene_.measure.mobilisation_tolerance;
-    for (std::size_t c = 0; c < contacts.size(); ++c) {
+    for (std::size_t c = 0; forces && c < contacts.size(); ++c) {
         const std::uint32_t i = contacts.i[c], j = contacts.j[c];
         if (j < n && boundary_[i] != 0 && boundary_[j] != 0) {
             continue; // within the boundary: no part of the sample's stress
@@ -514,8 +521,12 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     const double pressure = s.trace() / D;
     const double normal_stress = s(g, g);
     const double shear_stress = 0.5 * (s(f, g) + s(g, f));
-    Eigen::SelfAdjointEigenSolver<Tensor<D>> principal(symmetric<D>(s), Eigen::EigenvaluesOnly);
-    const Vec<D> sigma = principal.eigenvalues(); // ascending
+    Vec<D> sigma = Vec<D>::Constant(nan); // ascending
+    if (forces) {
+        sigma = Eigen::SelfAdjointEigenSolver<Tensor<D>>(symmetric<D>(s), Eigen::EigenvaluesOnly)
+                    .eigenvalues();
+    }
+
     out[o++] = pressure;
     out[o++] = normal_stress;
     out[o++] = shear_stress;
@@ -529,14 +540,14 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     out[o++] = z_star_;
     out[o++] = z_;
     out[o++] = rattler_fraction_;
-    out[o++] = mu > 0.0 && bearing_weight > 0.0 ? limit_weight / bearing_weight : nan;
+    out[o++] = forces && mu > 0.0 && bearing_weight > 0.0 ? limit_weight / bearing_weight : nan;
     for (int a = 0; a < D; ++a) {
         for (int b = 0; b < D; ++b) {
-            out[o++] = fabric_weight > 0.0 ? fabric(a, b) / fabric_weight : nan;
+            out[o++] = forces && fabric_weight > 0.0 ? fabric(a, b) / fabric_weight : nan;
         }
     }
     for (int a = 0; a < D; ++a) {
-        out[o++] = fabric_weight > 0.0 ? moment4[a] / fabric_weight : nan;
+        out[o++] = forces && fabric_weight > 0.0 ? moment4[a] / fabric_weight : nan;
     }
     // Shear rate: the slope of the mass-weighted least-squares fit of v_f against x_g.
     const double spread = syy / sm - (sy / sm) * (sy / sm);
@@ -584,6 +595,9 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     for (std::size_t k = 0; k < N; ++k) {
         profiles_.solid_fraction[k] /= layer_volume;
         profiles_.stress[k] /= layer_volume;
+        if (!forces) {
+            profiles_.stress[k].setConstant(nan);
+        }
         if (layer_mass_[k] > 0.0) {
             profiles_.velocity[k] /= layer_mass_[k];
         } else {

@@ -441,6 +441,7 @@ void EdEngine<D>::reset_interval(double t, const State<D>& state) {
     std::fill(body_angular_impulse_.begin(), body_angular_impulse_.end(), zero_spin<D>());
     record_next_ = 0;
     record_count_ = 0;
+    interval_collisions_ = 0;
 }
 
 template <int D>

@@ -208,6 +208,8 @@ class EdEngine {
         }
     }
     std::size_t record_count() const { return record_count_; }
+    // Every collision of the interval is in the records (none pushed out of the ring).
+    bool records_complete() const { return record_count_ == interval_collisions_; }
 
     // The cells and lists, in the engine's numbering: grain k there is scene grain
     // scene_index(k).
@@ -390,6 +392,7 @@ class EdEngine {
     std::vector<CollisionRecord<D>> records_; // ring of model.frame_collisions
     std::size_t record_next_ = 0;
     std::size_t record_count_ = 0;
+    std::size_t interval_collisions_ = 0; // collisions of the interval, kept or not
 
     std::function<void(double)> progress_;
     const std::atomic<int>* stop_ = nullptr;

@@ -390,6 +390,7 @@ void EdEngine<D>::rotate_to(std::uint32_t i, double t) {
 template <int D>
 void EdEngine<D>::record(std::uint32_t i, std::uint32_t j, const std::array<std::int32_t, D>& shift,
                          const Vec<D>& normal, const Impact<D>& impact) {
+    ++interval_collisions_;
     const std::size_t cap = records_.size();
     if (cap == 0) {
         return;

@@ -217,6 +217,7 @@ void EventDriven<D>::contacts(const State<D>& state, FrameContacts<D>& out) cons
         out.force.push_back(per_time * r.impulse);
         out.status.push_back(r.sliding ? 2 : 1);
     });
+    out.complete = engine_.records_complete();
 }
 
 template <int D>

@@ -284,4 +284,19 @@ TEST_CASE("measurements: the stress of an elastic hard-disk gas is its collision
         INFO("row " << k);
         CHECK(stress_pressure[k] == Approx(virial_pressure[k]).epsilon(1e-9));
     }
+    // With fewer records kept than an interval has collisions the sums are partial: the
+    // force-based measurements are NaN, the kinetic part stays.
+    Scene<2> short_frames = scene;
+    short_frames.ed.frame_collisions = 10;
+    EventDriven<2> truncated(short_frames);
+    State<2> st = short_frames.initial;
+    truncated.start(st);
+    truncated.advance(st, short_frames.output_interval);
+    Measurements<2> mt(short_frames);
+    const Measured<2> r = measure_now<2>(short_frames, truncated, st, mt);
+    CHECK(std::isnan(r("pressure")));
+    CHECK(std::isnan(r("stress_contact_xy")));
+    CHECK(std::isnan(r("coordination")));
+    CHECK(r("stress_kinetic_xx") > 0.0);
+    CHECK(r("solid_fraction") == Approx(0.3).epsilon(1e-12));
 }
