@@ -8,9 +8,10 @@
 // (contact point minus centre):
 //
 //     u_c = F_c [(v_j + ω_j × a_j) − (v_i + ω_i × a_i)]          relative velocity, local
-//     U_c = S_c ∘ (u_c + E_c ∘ u_c⁻)                             Newton's formal velocity,
+//     U_c = S_c ∘ (u_c + F_c J_c + E_c ∘ u_c⁻)                   Newton's formal velocity,
 //           S_c = 1/(1 + e) and E_c = e per component (e_N normal, e_T tangential),
-//           u_c⁻ the relative velocity at the beginning of the step
+//           J_c the velocity jump of body j's periodic image in a moving cell
+//           (core/cell.hpp; zero otherwise), u_c⁻ = u_c + F_c J_c at the beginning of the step
 //     a percussion r_c (local, exerted by i on j) changes the bodies by
 //     v_j += P/m_j, ω_j += I_j⁻¹ a_j × P, v_i −= P/m_i, ω_i −= I_i⁻¹ a_i × P,  P = F_cᵀ r_c.
 //
@@ -55,7 +56,7 @@ struct BodyProblem {
     std::vector<Vec<D>> arm_i, arm_j;
     std::vector<Vec<D>> wall_velocity;      // contact point velocity of a wall (space frame)
     std::vector<Vec<D>> scale;              // S = 1/(1 + e) per component
-    std::vector<Vec<D>> restitution_term;   // E ∘ u⁻
+    std::vector<Vec<D>> constant_term;      // F J + E ∘ u⁻ (u⁻ with the jump J)
     std::vector<Block<D>> delassus;         // W̃_cc
     std::vector<Block<D>> delassus_inverse; // W̃_cc⁻¹
     std::vector<Vec<D>> free;               // q̃_c
@@ -75,7 +76,7 @@ struct BodyProblem {
     const Block<D>& block_inverse(std::uint32_t c) const { return delassus_inverse[c]; }
     double friction(std::uint32_t c) const { return mu[c]; }
     Vec<D> velocity(std::uint32_t c) const {
-        return scale[c].cwiseProduct(relative(c) + restitution_term[c]);
+        return scale[c].cwiseProduct(relative(c) + constant_term[c]);
     }
     Vec<D> free_velocity(std::uint32_t c) const { return free[c]; }
     Vec<D> gain(std::uint32_t c) const { return scale[c].cwiseInverse(); }
@@ -86,7 +87,7 @@ struct BodyProblem {
         auto l1 = [](const Vec<D>& x) { return x.cwiseAbs().sum(); };
         double size = l1(v[a]) + l1(cross(w[a], arm_i[c]));
         size += b == no_body ? l1(wall_velocity[c]) : l1(v[b]) + l1(cross(w[b], arm_j[c]));
-        return scale[c].maxCoeff() * (size + l1(restitution_term[c]));
+        return scale[c].maxCoeff() * (size + l1(constant_term[c]));
     }
 
     void apply(std::uint32_t c, const Vec<D>& dr) {

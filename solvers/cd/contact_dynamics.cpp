@@ -31,9 +31,9 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
     if (!(dt_ > 0.0)) {
         throw SceneError("cd: [cd] timestep is required (a fixed step > 0)");
     }
-    if (scene.cell.moving()) {
-        throw SceneError("cd: a moving [cell] (strain rates, stress axes, Lees–Edwards shear) is "
-                         "not run by cd in this build: use md");
+    if (scene.cell.moving() && !scene.bodies.empty()) {
+        throw SceneError("cd: rigid bodies ([[body]]) in a moving [cell] are not run by cd: a "
+                         "body's grains are placed by the images of a cell at rest");
     }
     if (!scene.cd.fclib_dump.empty() && boundary_.any_load_control()) {
         throw SceneError("cd: [cd] fclib_dump writes grains and fixed walls only; this scene has a "
@@ -138,13 +138,27 @@ void ContactDynamics<D>::start(State<D>& state) {
     state.time = 0.0;
     boundary_.start(state);
     wall_shift_.assign(scene_.walls.size(), 0.0);
-    positions_ = state.position;
-    list_.rebuild(positions_, state);
-    state.position = positions_;
+    rebuild(state);
     percussion_.assign(list_.size(), Vec<D>::Zero());
     active_.assign(list_.size(), -1);
     candidate_.clear();
+    // No percussion is known before the first step: a stress axis starts at rest (L̇ = 0).
+    cell_stress_ = scene_.cell.stress;
     max_displacement2_ = 0.0;
+}
+
+template <int D>
+void ContactDynamics<D>::rebuild(State<D>& state) {
+    positions_ = state.position;
+    list_.rebuild(positions_, state);
+    state.position = positions_;
+    // A grain wrapped across a face of a moving cell became its image: its velocity jumped
+    // (core/cell.hpp, Cell::wrap).
+    for (const auto& change : list_.velocity_changes) {
+        if (problem_.inverse_mass[change.grain] > 0.0) {
+            state.velocity[change.grain] += change.dv;
+        }
+    }
 }
 
 template <int D>
@@ -185,10 +199,15 @@ template <int D>
 void ContactDynamics<D>::step(State<D>& state, double time) {
     const std::size_t n = state.size();
     if (list_.stale(max_displacement2_, state)) {
-        positions_ = state.position;
-        list_.rebuild(positions_, state);
-        state.position = positions_;
+        rebuild(state);
         list_.network().carry(percussion_, Vec<D>(Vec<D>::Zero()));
+    }
+    const bool stress_axes = list_.moving_cell && scene_.cell.any_stress_axis();
+    if (stress_axes) {
+        // The explicit drive: the rate of this step from the stress of the last one
+        // (docs/theory/boundaries.md, "Choosing η").
+        boundary_.set_stress_rates(state.cell, cell_stress_);
+        list_.refresh(state);
     }
     // 1. Free velocities.
     for (std::size_t i = 0; i < n; ++i) {
@@ -228,6 +247,58 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
         percussion_[c] =
             active_[c] >= 0 ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>(Vec<D>::Zero());
     }
+    if (list_.moving_cell) {
+        boundary_.advance_cell(state.cell, dt_);
+        list_.refresh(state);
+        if (stress_axes) {
+            cell_stress_ = cell_normal_stress(state);
+        }
+    }
+}
+
+template <int D>
+bool ContactDynamics<D>::contact_force(std::size_t c, Vec<D>& force) const {
+    // The mean force of the last step at candidate c, F_cᵀ r_c/Δt exerted by grain i on body j
+    // (r_N less F_0 Δt on a cohesive contact), in the frame of its normal at x_k.
+    const bool cohesive =
+        cohesion_range_ > 0.0 && gap_.size() == active_.size() && gap_[c] < cohesion_range_;
+    if (active_[c] < 0 && !cohesive) {
+        return false;
+    }
+    Vec<D> r = active_[c] >= 0 ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>::Zero();
+    if (cohesive) {
+        r[0] -= cohesion_percussion_;
+    }
+    force = cd::contact_frame<D>(gap_normal_[c]).transpose() * r / dt_;
+    return true;
+}
+
+template <int D>
+Vec<D> ContactDynamics<D>::cell_normal_stress(const State<D>& state) const {
+    // σ_aa = (1/V) [Σ_c f_a ℓ_a + Σ_i m δv_a²] (compression positive; docs/theory/cd.md,
+    // "Periodic cell"): the step's mean contact forces r/Δt with their branch vectors at x_k
+    // (ℓ = (g + r_i + r_j) n, the image's offset included), and the free grains' velocities at
+    // t_{k+1} relative to the cell's mean flow.
+    const std::size_t n = state.size();
+    const std::span<const ContactKey> keys = list_.network().keys();
+    const auto& d = scene_.grains.diameter;
+    Vec<D> sum = Vec<D>::Zero();
+    Vec<D> f;
+    for (std::size_t c = 0; c < active_.size(); ++c) {
+        const std::uint32_t j = list_.body[c];
+        if (j >= n || !contact_force(c, f)) {
+            continue;
+        }
+        const double distance = gap_[c] + 0.5 * (d[keys[c].i] + d[j]);
+        sum += f.cwiseProduct(distance * gap_normal_[c]);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        if (problem_.inverse_mass[i] > 0.0) {
+            const Vec<D> dv = state.velocity[i] - state.cell.affine_velocity(state.position[i]);
+            sum += scene_.grains.mass[i] * dv.cwiseProduct(dv);
+        }
+    }
+    return sum / state.cell.length().prod();
 }
 
 template <int D>
@@ -345,18 +416,12 @@ void ContactDynamics<D>::boundary_loads(State<D>& state) {
         }
     }
     const std::span<const ContactKey> keys = list_.network().keys();
+    Vec<D> force;
     for (std::size_t c = 0; c < active_.size(); ++c) {
-        const bool cohesive =
-            cohesion_range_ > 0.0 && gap_.size() == active_.size() && gap_[c] < cohesion_range_;
-        if (active_[c] < 0 && !cohesive) {
+        if (!contact_force(c, force)) {
             continue;
         }
-        Vec<D> r = active_[c] >= 0 ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>::Zero();
-        if (cohesive) {
-            r[0] -= cohesion_percussion_;
-        }
         const Vec<D>& normal = gap_normal_[c];
-        const Vec<D> force = cd::contact_frame<D>(normal).transpose() * r / dt_;
         const std::uint32_t i = keys[c].i, j = list_.body[c];
         if (j >= n) {
             state.wall_force[j - n] += force;
@@ -393,7 +458,7 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
     for (auto* a : {&p.i, &p.j}) {
         a->clear();
     }
-    for (auto* a : {&p.arm_i, &p.arm_j, &p.wall_velocity, &p.scale, &p.restitution_term, &p.free}) {
+    for (auto* a : {&p.arm_i, &p.arm_j, &p.wall_velocity, &p.scale, &p.constant_term, &p.free}) {
         a->clear();
     }
     p.frame.clear();
@@ -456,48 +521,68 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
             free = point(p.v_free[grain], p.w_free[grain], arm);
         }
     };
-    for (std::size_t c = 0; c < m; ++c) {
-        const std::uint32_t i = keys[c].i, j = list_.body[c];
-        const bool wall = j >= n;
-        const Vec<D>& normal = gap_normal_[c];
-        const Vec<D> arm_i = 0.5 * scene_.grains.diameter[i] * normal;
-        const Vec<D> arm_j =
-            wall ? Vec<D>(Vec<D>::Zero()) : Vec<D>(-0.5 * scene_.grains.diameter[j] * normal);
-        // Problem bodies: a grain, a slot of the driven boundary, or no_body (wall-like).
-        const std::uint32_t a = node_[i], b = wall ? wall_node_[j - n] : node_[j];
-        Vec<D> vi_now, vi_free, vj_now, vj_free;
-        ends(i, a, arm_i, vi_now, vi_free);
-        if (wall && b == no_body) {
-            vj_now = vj_free = scene_.walls[j - n].velocity;
-        } else {
-            ends(j, b, arm_j, vj_now, vj_free);
+    // A moving cell adds its images' velocity jumps (chosen once per step, not per contact).
+    auto activate = [&]<bool Moving>() {
+        for (std::size_t c = 0; c < m; ++c) {
+            const std::uint32_t i = keys[c].i, j = list_.body[c];
+            const bool wall = j >= n;
+            const Vec<D>& normal = gap_normal_[c];
+            const Vec<D> arm_i = 0.5 * scene_.grains.diameter[i] * normal;
+            const Vec<D> arm_j =
+                wall ? Vec<D>(Vec<D>::Zero()) : Vec<D>(-0.5 * scene_.grains.diameter[j] * normal);
+            // Problem bodies: a grain, a slot of the driven boundary, or no_body (wall-like).
+            const std::uint32_t a = node_[i], b = wall ? wall_node_[j - n] : node_[j];
+            Vec<D> vi_now, vi_free, vj_now, vj_free;
+            ends(i, a, arm_i, vi_now, vi_free);
+            if (wall && b == no_body) {
+                vj_now = vj_free = scene_.walls[j - n].velocity;
+            } else {
+                ends(j, b, arm_j, vj_now, vj_free);
+            }
+            // The image of body j moves at v_j + J (J = jump(s), zero for a wall's contact).
+            [[maybe_unused]] Vec<D> jump;
+            if constexpr (Moving) {
+                jump = list_.velocity_jump[list_.shift[c]];
+                vj_now += jump;
+                vj_free += jump;
+            }
+            const Vec<D> approach = (1 - theta_) * (vj_now - vi_now) + theta_ * (vj_free - vi_free);
+            // Grains exactly in contact with equal free velocities have a predicted gap of
+            // round-off size, either sign: the contact must carry its load, so the test has a
+            // tolerance far below any physical gap.
+            const double tolerance = activation_tolerance * scene_.grains.diameter[i];
+            if (!(gap_[c] + dt_ * normal.dot(approach) <= tolerance)) {
+                continue;
+            }
+            active_[c] = static_cast<std::int32_t>(p.i.size());
+            candidate_.push_back(static_cast<std::uint32_t>(c));
+            const cd::Block<D> frame = cd::contact_frame<D>(normal);
+            // A contact whose first grain belongs to a rigid body is turned round
+            // (body_problem.hpp): the problem's first body is then always a grain, its second the
+            // boundary.
+            const bool turned = a != i;
+            p.i.push_back(turned ? j : i);
+            p.j.push_back(turned ? a : b);
+            p.frame.push_back(turned ? cd::Block<D>(-frame) : frame);
+            p.arm_i.push_back(turned ? arm_j : arm_i);
+            p.arm_j.push_back(turned ? arm_i : arm_j);
+            // The wall-like end moves with its velocity over the step (constant for a wall).
+            const bool wall_like = (turned ? a : b) == no_body;
+            p.wall_velocity.push_back(wall_like ? (turned ? vi_free : vj_free)
+                                                : Vec<D>(Vec<D>::Zero()));
+            p.scale.push_back(scale);
+            Vec<D> constant = restitution.cwiseProduct(frame * (vj_now - vi_now));
+            if constexpr (Moving) {
+                constant += frame * jump;
+            }
+            p.constant_term.push_back(constant);
+            p.mu.push_back(scene_.law.friction);
         }
-        const Vec<D> approach = (1 - theta_) * (vj_now - vi_now) + theta_ * (vj_free - vi_free);
-        // Grains exactly in contact with equal free velocities have a predicted gap of round-off
-        // size, either sign: the contact must carry its load, so the test has a tolerance
-        // far below any physical gap.
-        const double tolerance = activation_tolerance * scene_.grains.diameter[i];
-        if (!(gap_[c] + dt_ * normal.dot(approach) <= tolerance)) {
-            continue;
-        }
-        active_[c] = static_cast<std::int32_t>(p.i.size());
-        candidate_.push_back(static_cast<std::uint32_t>(c));
-        const cd::Block<D> frame = cd::contact_frame<D>(normal);
-        // A contact whose first grain belongs to a rigid body is turned round (body_problem.hpp):
-        // the problem's first body is then always a grain, its second the boundary.
-        const bool turned = a != i;
-        p.i.push_back(turned ? j : i);
-        p.j.push_back(turned ? a : b);
-        p.frame.push_back(turned ? cd::Block<D>(-frame) : frame);
-        p.arm_i.push_back(turned ? arm_j : arm_i);
-        p.arm_j.push_back(turned ? arm_i : arm_j);
-        // The wall-like end moves with its velocity over the step (constant for a wall).
-        const bool wall_like = (turned ? a : b) == no_body;
-        p.wall_velocity.push_back(wall_like ? (turned ? vi_free : vj_free)
-                                            : Vec<D>(Vec<D>::Zero()));
-        p.scale.push_back(scale);
-        p.restitution_term.push_back(restitution.cwiseProduct(frame * (vj_now - vi_now)));
-        p.mu.push_back(scene_.law.friction);
+    };
+    if (list_.moving_cell) {
+        activate.template operator()<true>();
+    } else {
+        activate.template operator()<false>();
     }
     // Law-form blocks and free velocities, now that every cohesive attraction is in v_free.
     p.v = p.v_free;

@@ -23,6 +23,10 @@
 // θ-scheme; imposed axes move by their program exactly (the contacts see the step's mean
 // velocity). A body with a force axis, or a load-controlled wall, joins all its contacts into one
 // component; a body of imposed motion joins none, like a wall.
+// A moving periodic cell (core/cell.hpp; docs/theory/cd.md, "Periodic cell") enters through its
+// images: the velocity jump J of body j's image adds F_c J to the constant term of contact c and
+// to the relative velocities of the activation test; the cell advances after each step, and a
+// stress axis takes the rate of a step from the normal stress of the previous one (explicit).
 // Contact forces are reported as r/Δt, the loads on walls and bodies as the sum of their
 // percussions over the last step divided by Δt. A step whose solver stops at max_iterations is
 // counted (series unconverged_steps, worst_residual) and reported at the end, or stops the run with
@@ -69,6 +73,9 @@ class ContactDynamics final : public Method<D> {
     void solve();
     void move_boundary(State<D>& state, double time, double& max2);
     void boundary_loads(State<D>& state);
+    void rebuild(State<D>& state);
+    bool contact_force(std::size_t c, Vec<D>& force) const;
+    Vec<D> cell_normal_stress(const State<D>& state) const;
     void dump_fclib() const;
 
     const Scene<D>& scene_;
@@ -114,6 +121,7 @@ class ContactDynamics final : public Method<D> {
 
     std::uint64_t step_ = 0;
     double max_displacement2_ = 0.0;
+    Vec<D> cell_stress_ = Vec<D>::Zero(); // σ_aa measured over the last step (stress axes)
     // Statistics of the output interval, and of the run.
     cd::SolverStats last_;
     std::uint64_t interval_iterations_ = 0;
