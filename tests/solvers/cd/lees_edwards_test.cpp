@@ -1,16 +1,21 @@
 // cd in a moving periodic cell (docs/theory/cd.md, "Periodic cell"): a grain crossing the
 // Lees–Edwards boundary, a cohesive frictional pair sliding in lasting contact across it while the
-// offset wraps, a touching lattice carried by a strain-rate cell, a dense sheared assembly at
-// constant volume and at constant normal stress, and an elastic frictionless crystal compressed
-// by a stress-controlled cell (the cases of tests/solvers/md/lees_edwards_test.cpp, for rigid
-// grains).
+// offset wraps (and the FCLib problem of one of its steps), a touching lattice carried by a
+// strain-rate cell, a dense sheared assembly at constant volume and at constant normal stress
+// (with 1 and 2 threads), and an elastic frictionless crystal compressed by a stress-controlled
+// cell (the cases of tests/solvers/md/lees_edwards_test.cpp, for rigid grains;
+// validation/boundaries/README.md).
 #include "core/time_statistics.hpp"
+#include "solvers/cd/fclib_io.hpp"
 #include "tests/solvers/cd/cd_validation_support.hpp"
 
 #include <omp.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
+
+#include <unistd.h>
 
 using namespace grains;
 using namespace grains::cd_validation;
@@ -178,7 +183,8 @@ Scene<2> cohesive_pair(bool across) {
 // A run of the pair, its contacts read at the instants it is advanced to.
 class PairRun {
   public:
-    explicit PairRun(bool across) : scene_(cohesive_pair(across)), cd_(scene_) {
+    explicit PairRun(bool across, const std::filesystem::path& dump = {})
+        : scene_(with_dump(cohesive_pair(across), dump)), cd_(scene_) {
         state_ = scene_.initial;
         cd_.start(state_);
     }
@@ -190,6 +196,15 @@ class PairRun {
     const State<2>& state() const { return state_; }
 
   private:
+    // The pair with step 300's problem (in contact) written to `dump`, when given.
+    static Scene<2> with_dump(Scene<2> s, const std::filesystem::path& dump) {
+        if (!dump.empty()) {
+            s.cd.fclib_dump = dump.string();
+            s.cd.fclib_dump_step = 300;
+        }
+        return s;
+    }
+
     Scene<2> scene_;
     ContactDynamics<2> cd_;
     State<2> state_;
@@ -230,6 +245,38 @@ TEST_CASE("cd: a cohesive pair sliding in lasting contact across the Lees-Edward
     CHECK(touching == 20);
     CHECK(largest_tangential > 0.05);
     CHECK(wraps_in_contact >= 4);
+}
+
+TEST_CASE("cd: the FCLib problem of a step across the Lees-Edwards boundary is the problem of "
+          "the same pair away from it",
+          "[cd][boundary][lees_edwards][fclib]") {
+    // fclib_dump writes the jump in the constant term q (docs/theory/cd.md, "Periodic cell"):
+    // step 300 of the pair across the boundary and of the pair inside a cell at rest give the
+    // same W and q, to the round-off of a relative velocity of 10 less a jump of 10 (10⁻¹³).
+    const auto dir = std::filesystem::temp_directory_path();
+    const std::string tag = std::to_string(getpid());
+    const std::filesystem::path across_file = dir / ("grains_cd_le_across_" + tag + ".hdf5"),
+                                inside_file = dir / ("grains_cd_le_inside_" + tag + ".hdf5");
+    {
+        cd_cell::PairRun across(true, across_file), inside(false, inside_file);
+        across.contacts_at(0.4);
+        inside.contacts_at(0.4);
+    }
+    const cd::FclibProblem a = cd::read_fclib(across_file), b = cd::read_fclib(inside_file);
+    std::filesystem::remove(across_file);
+    std::filesystem::remove(inside_file);
+    REQUIRE(a.contacts == 1);
+    REQUIRE(b.contacts == 1);
+    REQUIRE(a.q.size() == b.q.size());
+    for (std::size_t k = 0; k < a.q.size(); ++k) {
+        CHECK(std::abs(a.q[k] - b.q[k]) < 1e-13);
+    }
+    REQUIRE(a.W.size() == b.W.size());
+    for (std::size_t k = 0; k < a.W.size(); ++k) {
+        CHECK(std::abs(a.W[k].value - b.W[k].value) < 1e-13 * std::abs(b.W[k].value) + 1e-300);
+    }
+    // The pair closes under its cohesion: its normal free velocity is an approach.
+    CHECK(b.q[0] < 0.0);
 }
 
 TEST_CASE("cd: a touching lattice carried by a strain-rate cell stays on its affine map",
