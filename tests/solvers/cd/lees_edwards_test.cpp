@@ -1,10 +1,10 @@
 // cd in a moving periodic cell (docs/theory/cd.md, "Periodic cell"): a grain crossing the
-// Lees–Edwards boundary, a cohesive frictional pair sliding in lasting contact across it while the
-// offset wraps (and the FCLib problem of one of its steps), a touching lattice carried by a
-// strain-rate cell, a dense sheared assembly at constant volume and at constant normal stress
-// (with 1 and 2 threads), and an elastic frictionless crystal compressed by a stress-controlled
-// cell (the cases of tests/solvers/md/lees_edwards_test.cpp, for rigid grains;
-// validation/boundaries/README.md).
+// Lees–Edwards boundary (and, in 3D, a face of a stretching cell), a cohesive frictional pair
+// sliding in lasting contact across it while the offset wraps (and the FCLib problem of one of its
+// steps), a touching lattice carried by a strain-rate cell, a dense sheared assembly at constant
+// volume and at constant normal stress (with 1 and 2 threads), and an elastic frictionless crystal
+// compressed by a stress-controlled cell (the cases of tests/solvers/md/lees_edwards_test.cpp, for
+// rigid grains; validation/boundaries/README.md).
 #include "core/time_statistics.hpp"
 #include "solvers/cd/fclib_io.hpp"
 #include "tests/solvers/cd/cd_validation_support.hpp"
@@ -24,21 +24,26 @@ namespace {
 
 namespace cd_cell {
 
-// A 2D cell [0, L0) × [0, L1), every axis periodic, no gravity, Δt = 10⁻³.
-Scene<2> cell_scene(double L0, double L1, double duration, double interval) {
-    Scene<2> s;
+// A cell [0, L), every axis periodic, no gravity, Δt = 10⁻³, e = 0.
+template <int D>
+Scene<D> cell_box(const Vec<D>& L, double duration, double interval) {
+    Scene<D> s;
     s.duration = duration;
     s.output_interval = interval;
     s.law.restitution = 0.0;
     s.box.defined = true;
-    s.box.lower = Vec<2>(0.0, 0.0);
-    s.box.upper = Vec<2>(L0, L1);
-    s.box.periodic = {true, true};
+    s.box.lower = Vec<D>::Zero();
+    s.box.upper = L;
+    s.box.periodic.fill(true);
     s.cell.defined = true;
     s.cd.timestep = 1e-3;
     s.cd.tolerance = 1e-10;
     s.cd.max_iterations = 10000;
     return s;
+}
+
+Scene<2> cell_scene(double L0, double L1, double duration, double interval) {
+    return cell_box<2>(Vec<2>(L0, L1), duration, interval);
 }
 
 // One OpenMP thread for a case's lifetime. cd solves the components of a step in a parallel
@@ -153,6 +158,32 @@ TEST_CASE("cd: a grain crossing the Lees-Edwards boundary shifts by the offset a
     // at the unwrapped y = 11.
     const double u_before = 0.25 * (11.0 - 5.0), u_after = 0.25 * (f.position[0].y() - 5.0);
     CHECK(std::abs((f.velocity[0].x() - u_after) - (0.3 - u_before)) < 1e-12);
+}
+
+TEST_CASE("cd: a sphere crossing the Lees-Edwards boundary and a face of a stretching cell in 3D",
+          "[cd][boundary][lees_edwards]") {
+    // The 3D cell 10 × 10 × 4, sheared at γ̇ = 0.25 and stretched along z at ε̇ = 0.5 (L̇_z = 2,
+    // its z faces at 2 ± (2 + t)): a sphere flying at (0.3, 2, 3) from (5, 9, 3.5) crosses the
+    // receding top z face at t = 0.25 (its z velocity lowered by L̇_z) and the top y face at
+    // t = 0.5 (its x velocity lowered by γ̇ L_y = 2.5). At t = 0.9 it is on the path of its image:
+    // x = 5 + 0.3 t − Δ(t), y = 9 + 2 t − 10, z = 3.5 + 3 t − L_z(t), whenever the list wrapped
+    // it.
+    Scene<3> s = cd_cell::cell_box<3>(Vec<3>(10.0, 10.0, 4.0), 0.9, 0.3);
+    s.cell.shear_rate = 0.25;
+    s.cell.strain_rate = Vec<3>(0.0, 0.0, 0.5);
+    add_grain<3>(s, Vec<3>(5.0, 9.0, 3.5), Vec<3>(0.3, 2.0, 3.0), 0.5, 1.0);
+    ContactDynamics<3> cd(s);
+    State<3> f = s.initial;
+    cd.start(f);
+    cd.advance(f, 0.9);
+    const double t = 0.9, Lz = 4.0 * (1.0 + 0.5 * t);
+    const Vec<3> x_expected(5.0 + 0.3 * t - 0.25 * 10.0 * t, 9.0 + 2.0 * t - 10.0,
+                            3.5 + 3.0 * t - Lz);
+    const Vec<3> v_expected(0.3 - 2.5, 2.0, 3.0 - 2.0);
+    CHECK((f.position[0] - x_expected).norm() < 1e-12);
+    CHECK((f.velocity[0] - v_expected).norm() < 1e-12);
+    CHECK(f.image[0] == ImageCount<3>(0, 1, 1));
+    CHECK(f.cell.length()[2] == Approx(Lz).epsilon(1e-13));
 }
 
 namespace {
