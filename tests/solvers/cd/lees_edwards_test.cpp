@@ -420,7 +420,8 @@ TEST_CASE("cd: a dense assembly sheared at constant volume flows with a steady s
     const BlockedMean tau = blocked_mean(shear), p = blocked_mean(normal);
     INFO("slope " << profile.mean << " ± " << profile.standard_error << ", shear stress "
                   << tau.mean << " ± " << tau.standard_error << ", normal stress " << p.mean
-                  << " ± " << p.standard_error << ", warnings " << warnings.size());
+                  << " ± " << p.standard_error << ", "
+                  << (warnings.empty() ? std::string("no warning") : warnings.back()));
     CHECK(profile.standard_error < 0.05 * rate);
     CHECK(std::abs(profile.mean - rate) < 3.0 * profile.standard_error);
     // A steady, resisting shear stress: positive well beyond its error, the two halves of the
@@ -465,7 +466,8 @@ TEST_CASE("cd: a sheared assembly at constant normal stress settles to the targe
         });
     const BlockedMean p = blocked_mean(normal);
     INFO("σ_yy " << p.mean << " ± " << p.standard_error << ", height " << height.front() << " → "
-                 << height.back() << "; warnings " << warnings.size());
+                 << height.back() << "; "
+                 << (warnings.empty() ? std::string("no warning") : warnings.back()));
     // The stress of 64 grains fluctuates by its mean: over 10 time units its mean is known to
     // ~12 % of P, so the check detects a stress off by a factor (half or twice P), not per cents.
     CHECK(p.standard_error < 0.15 * P);
