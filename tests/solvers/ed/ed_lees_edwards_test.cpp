@@ -468,7 +468,8 @@ TEST_CASE("ed: sheared runs give the same bits with and without renumbering",
                 REQUIRE(sa.velocity[i] == sb.velocity[i]);
                 REQUIRE(sa.image[i] == sb.image[i]);
             }
-            REQUIRE(le_ed_series(ea, "virial_shear_stress_xy") == le_ed_series(eb, "virial_shear_stress_xy"));
+            REQUIRE(le_ed_series(ea, "virial_shear_stress_xy") ==
+                    le_ed_series(eb, "virial_shear_stress_xy"));
             REQUIRE(le_ed_series(ea, "energy_balance") == le_ed_series(eb, "energy_balance"));
         }
         le_ed_check_grains(a, ea, sa);
