@@ -3,8 +3,7 @@
 #include "core/errors.hpp"
 #include "core/frame_network.hpp"
 #include "core/number_text.hpp"
-
-#include <Eigen/Eigenvalues>
+#include "core/packing_measures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -47,6 +46,12 @@ void for_segment_layers(double a, double b, double lower, double h, std::size_t 
         std::swap(a, b);
     }
     const double u = (a - lower) / h, w = (b - lower) / h;
+    // A branch this far from the layers (a run about to diverge) has no part in them, and its
+    // layer index would not fit an integer.
+    const double far = 1e15;
+    if (!(std::abs(u) < far && std::abs(w) < far)) {
+        return;
+    }
     const auto n = static_cast<long long>(N);
     auto layer = [&](long long k) -> long long {
         if (periodic) {
@@ -84,15 +89,52 @@ double segment_fraction(double a, double b, double lower, double upper) {
     return std::max(0.0, std::min(b, upper) - std::max(a, lower)) / (b - a);
 }
 
+// Eigenvalues of the symmetric part of s, ascending, in closed form: in 2D the roots of the
+// characteristic quadratic; in 3D the trigonometric solution of the cubic (Smith, Commun. ACM 4
+// (1961) 168): with q = tr/3, p² = Σ (s − q I)²_ij / 6 and r = det((s − q I)/p)/2, the roots are
+// q + 2p cos(φ + 2πk/3), φ = acos(r)/3 — exact to round-off relative to the largest |σ|, and a
+// fraction of the compile time of an iterative eigensolver.
 template <int D>
-Tensor<D> symmetric(const Tensor<D>& s) {
-    return 0.5 * (s + s.transpose());
+Vec<D> symmetric_eigenvalues(const Tensor<D>& t) {
+    const Tensor<D> s = 0.5 * (t + t.transpose());
+    Vec<D> lambda;
+    if constexpr (D == 2) {
+        const double mean = 0.5 * (s(0, 0) + s(1, 1));
+        const double radius = std::hypot(0.5 * (s(0, 0) - s(1, 1)), s(0, 1));
+        lambda << mean - radius, mean + radius;
+    } else {
+        const double off = s(0, 1) * s(0, 1) + s(0, 2) * s(0, 2) + s(1, 2) * s(1, 2);
+        const double q = s.trace() / 3.0;
+        const Tensor<D> c = s - q * Tensor<D>::Identity();
+        const double p = std::sqrt(
+            (c(0, 0) * c(0, 0) + c(1, 1) * c(1, 1) + c(2, 2) * c(2, 2) + 2.0 * off) / 6.0);
+        if (p == 0.0) {
+            lambda.setConstant(q);
+            return lambda;
+        }
+        const double r = std::clamp((c / p).determinant() / 2.0, -1.0, 1.0);
+        const double phi = std::acos(r) / 3.0;
+        const double largest = q + 2.0 * p * std::cos(phi);
+        const double smallest = q + 2.0 * p * std::cos(phi + 2.0 * std::numbers::pi / 3.0);
+        lambda << smallest, 3.0 * q - largest - smallest, largest;
+    }
+    return lambda;
 }
 
 } // namespace
 
 template <int D>
-Measurements<D>::Measurements(const Scene<D>& scene) : scene_(scene) {
+struct Measurements<D>::Network {
+    FrameNetwork<D> frame;
+    RattlerAnalysis rattlers;
+};
+
+template <int D>
+Measurements<D>::~Measurements() = default;
+
+template <int D>
+Measurements<D>::Measurements(const Scene<D>& scene)
+    : scene_(scene), network_(std::make_unique<Network>()) {
     const MeasureSettings& settings = scene.measure;
     if (settings.axis >= 0) {
         axis_ = settings.axis;
@@ -322,12 +364,13 @@ void Measurements<D>::mean_flow(const State<D>& state, double lower, double uppe
 template <int D>
 void Measurements<D>::coordination(const FrameContacts<D>& contacts, const State<D>& state) {
     const std::size_t n = scene_.grain_count();
-    FrameNetwork<D>& frame = frame_;
+    FrameNetwork<D>& frame = network_->frame;
+    RattlerAnalysis& analysis = network_->rattlers;
     build_frame_network<D>(contacts, n, boundary_, scene_.walls.size(),
                            scene_.measure.force_threshold, frame);
     const int k = scene_.measure.min_contacts > 0 ? scene_.measure.min_contacts
                                                   : default_min_contacts(D, scene_.law.friction);
-    remove_rattlers<D>(frame.network, frame.bearing, k, rattlers_);
+    remove_rattlers<D>(frame.network, frame.bearing, k, analysis);
     contacts_of_.assign(n, 0);
     const auto keys = frame.network.keys();
     for (std::size_t c = 0; c < keys.size(); ++c) {
@@ -351,9 +394,9 @@ void Measurements<D>::coordination(const FrameContacts<D>& contacts, const State
         }
         ++in_region;
         all_contacts += contacts_of_[i];
-        if (rattlers_.non_rattler[i] != 0) {
+        if (analysis.non_rattler[i] != 0) {
             ++non_rattlers;
-            non_rattler_contacts += rattlers_.contact_count[i];
+            non_rattler_contacts += analysis.contact_count[i];
         } else {
             ++rattlers;
         }
@@ -419,7 +462,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         if (N > 0) {
             const double first = std::floor((y - r - profiles_.lower) / h);
             const double last = std::floor((y + r - profiles_.lower) / h);
-            for (double k = first; k <= last; k += 1.0) {
+            for (double k = first; std::abs(first) < 1e15 && k <= last; k += 1.0) {
                 long long q = static_cast<long long>(k);
                 if (periodic_grid) {
                     q = ((q % static_cast<long long>(N)) + static_cast<long long>(N)) %
@@ -493,7 +536,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
                 y0, y1, profiles_.lower, h, N, periodic_grid,
                 [&](std::size_t k, double part) { profiles_.stress[k] += part * fl; });
         }
-        if (w <= 0.0 || frame_.frame_bearing[c] == 0) {
+        if (w <= 0.0 || network_->frame.frame_bearing[c] == 0) {
             continue;
         }
         const double fn = force.dot(normal);
@@ -523,8 +566,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     const double shear_stress = 0.5 * (s(f, g) + s(g, f));
     Vec<D> sigma = Vec<D>::Constant(nan); // ascending
     if (forces) {
-        sigma = Eigen::SelfAdjointEigenSolver<Tensor<D>>(symmetric<D>(s), Eigen::EigenvaluesOnly)
-                    .eigenvalues();
+        sigma = symmetric_eigenvalues<D>(s);
     }
 
     out[o++] = pressure;

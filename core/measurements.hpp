@@ -24,13 +24,13 @@
 //
 // Cost: O(n + m) per instant, with buffers kept between instants.
 #include "core/frame_contacts.hpp"
-#include "core/frame_network.hpp"
-#include "core/packing_measures.hpp"
 #include "core/profiles.hpp"
 #include "core/scene.hpp"
 #include "core/state.hpp"
 
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -54,6 +54,9 @@ class Measurements {
     // Throws SceneError for settings the scene cannot honour (an axis with no span, layers thinner
     // than a thousandth of a diameter).
     explicit Measurements(const Scene<D>& scene);
+    ~Measurements();
+    Measurements(const Measurements&) = delete;
+    Measurements& operator=(const Measurements&) = delete;
 
     // The series, in the order measure() fills them; tensors are D² consecutive components
     // (xx, xy, …), named stress_xx, … (tensor_series() lists them).
@@ -101,10 +104,12 @@ class Measurements {
     double flow_lower_ = 0.0;
     double flow_upper_ = 0.0;
 
-    // Coordination: the frame's contacts as a network (core/frame_network.hpp), reused.
+    // Coordination: the frame's contacts as a network (core/frame_network.hpp) and its rattler
+    // analysis (core/packing_measures.hpp), reused; kept out of this header, which the run loop
+    // and the tests include, with the Boost.Graph headers behind them.
     std::vector<std::uint8_t> boundary_; // (n) boundary grains
-    FrameNetwork<D> frame_;
-    RattlerAnalysis rattlers_;
+    struct Network;
+    std::unique_ptr<Network> network_;
     std::vector<std::uint32_t> contacts_of_; // (n) force-bearing contacts of each grain
     double z_ = 0.0, z_star_ = 0.0, rattler_fraction_ = 0.0;
 };

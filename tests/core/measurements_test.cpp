@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <tuple>
 #include <unistd.h>
 
 using namespace grains;
@@ -224,4 +225,48 @@ TEST_CASE("measurements: a run file holds the stress tensors and the profiles",
     CHECK(r.summary.last("stress_yy") > 0.0);
     std::filesystem::remove(file);
     std::filesystem::remove(std::filesystem::path(file).replace_extension(".xdmf"));
+}
+
+TEST_CASE("measurements: principal stresses of a tilted network in 3D", "[core][measurements]") {
+    // Two contacts along orthogonal tilted normals n1, n2 with repulsive forces 3 n1 and 5 n2, in
+    // a periodic box of volume 1000, unit grains: σ = (3 n1 n1ᵀ + 5 n2 n2ᵀ)/1000 (branches of
+    // length 1), of eigenvalues 5/1000, 3/1000 and 0.
+    Scene<3> s;
+    s.duration = 1.0;
+    s.output_interval = 1.0;
+    s.box.defined = true;
+    s.box.lower = Vec<3>::Zero();
+    s.box.upper = Vec<3>::Constant(10.0);
+    s.box.periodic = {true, true, true};
+    for (const Vec<3>& x : {Vec<3>(5, 5, 5), Vec<3>(2, 2, 2), Vec<3>(8, 8, 8)}) {
+        add_grain<3>(s, x, Vec<3>::Zero(), 1.0, 1.0);
+    }
+    State<3> st = s.initial;
+    st.cell.lower = s.box.lower;
+    st.cell.upper = s.box.upper;
+    st.cell.periodic = s.box.periodic;
+    const Vec<3> n1 = Vec<3>(1, 2, 2).normalized();
+    const Vec<3> n2 = Vec<3>(2, 1, -2).normalized();
+    FrameContacts<3> c;
+    for (const auto& [j, n, f] : {std::tuple{1u, n1, 3.0}, std::tuple{2u, n2, 5.0}}) {
+        c.i.push_back(0);
+        c.j.push_back(j);
+        c.shift.push_back({0, 0, 0});
+        c.normal.push_back(n);
+        c.force.push_back(f * n);
+        c.gap.push_back(0.0);
+    }
+    Measurements<3> m(s);
+    std::vector<double> out(m.series_names().size());
+    m.measure(st, c, out);
+    const std::vector<std::string> names = m.series_names();
+    auto at = [&](const std::string& name) {
+        return out[static_cast<std::size_t>(std::find(names.begin(), names.end(), name) -
+                                            names.begin())];
+    };
+    CHECK(at("principal_stress_1") == Approx(5e-3).epsilon(1e-12));
+    CHECK(at("principal_stress_2") == Approx(3e-3).epsilon(1e-12));
+    CHECK(at("principal_stress_3") == Approx(0.0).margin(1e-15));
+    CHECK(at("deviator_stress") == Approx(5e-3).epsilon(1e-12));
+    CHECK(at("stress_xy") == Approx((3 * n1.x() * n1.y() + 5 * n2.x() * n2.y()) / 1000));
 }

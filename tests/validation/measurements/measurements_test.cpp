@@ -105,6 +105,17 @@ void check_crystal(const Vec<D>& spacing) {
         trace += k * (d - spacing[a]) * spacing[a] / cell;
     }
     CHECK(r("pressure") == Approx(trace / D).epsilon(1e-12));
+    // The principal stresses are the diagonal's, descending, and q their range.
+    std::vector<double> diagonal;
+    for (int a = 0; a < D; ++a) {
+        diagonal.push_back(k * (d - spacing[a]) * spacing[a] / cell);
+    }
+    std::sort(diagonal.rbegin(), diagonal.rend());
+    for (int a = 0; a < D; ++a) {
+        CHECK(r("principal_stress_" + std::to_string(a + 1)) ==
+              Approx(diagonal[static_cast<std::size_t>(a)]).epsilon(1e-12));
+    }
+    CHECK(r("deviator_stress") == Approx(diagonal.front() - diagonal.back()).epsilon(1e-10));
     CHECK(r("shear_stress") == Approx(0.0).margin(1e-12 * k));
 }
 
