@@ -58,10 +58,10 @@ MolecularDynamics<D>::MolecularDynamics(const Scene<D>& scene)
     grains_.dissipated.assign(n, 0.0);
     grains_.boundary_work.assign(n, 0.0);
     grains_.loaded_as_second.assign(n, 0);
-    // A load-controlled wall or body moves with the load of the whole evaluation, which the
-    // fused pass has only at its end.
-    fused_ =
-        (n < parallel_threshold || omp_get_max_threads() == 1) && !boundary_.any_load_control();
+    // A load-controlled wall or body moves with the load of the whole evaluation, and a stress
+    // axis of the cell with the stress of it, which the fused pass has only at its end.
+    fused_ = (n < parallel_threshold || omp_get_max_threads() == 1) &&
+             !boundary_.any_load_control() && !scene.cell.any_stress_axis();
 }
 
 template <int D>

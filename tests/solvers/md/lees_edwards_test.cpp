@@ -6,6 +6,7 @@
 // (validation/boundaries/README.md, docs/theory/boundaries.md).
 #include "core/boundary_motion.hpp"
 #include "core/run_loop.hpp"
+#include "core/run_reader.hpp"
 #include "core/scene_reader.hpp"
 #include "core/time_statistics.hpp"
 #include "solvers/free/free_flight.hpp"
@@ -14,6 +15,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <random>
 #include <string>
@@ -316,7 +318,26 @@ TEST_CASE("a crystal of linear springs under a pressure target comes to its anal
                          1.0);
         }
     }
-    const RunResult<2> r = le_run<MolecularDynamics<2>>(s);
+    const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                       ("grains_crystal_" + std::to_string(getpid()) + ".h5");
+    MolecularDynamics<2> md(s);
+    const RunResult<2> r = run<2>(s, md, RunOptions{file, {}, nullptr});
+    REQUIRE_FALSE(r.summary.failed);
+    {
+        // The cell follows the stress of every step: at each output instant the stress it last
+        // saw (one step before) is the instant's measured stress, to a small part of the change
+        // over an interval (not the stress of the instant before).
+        const RunReader reader(file);
+        const std::vector<double> seen = reader.read_series("cell_stress_x");
+        const std::vector<double> measured = reader.read_series("stress_xx");
+        for (std::size_t k = 2; k < 8; ++k) {
+            INFO("row " << k);
+            CHECK(std::abs(seen[k] - measured[k]) <=
+                  0.05 * std::abs(measured[k] - measured[k - 1]));
+        }
+    }
+    std::filesystem::remove(file);
+    std::filesystem::remove(std::filesystem::path(file).replace_extension(".xdmf"));
     const double k = 1e4, P = 10.0;
     const double strain = std::sqrt(3.0) * k / (std::sqrt(3.0) * k + P) - 1.0;
     const Vec<2> L = r.state.cell.length();
