@@ -3,6 +3,7 @@
 // aligned "name   value" rows whose width counts characters, not UTF-8 bytes (ζ, τ_c, μ…).
 #include "core/number_text.hpp"
 
+#include <algorithm>
 #include <ostream>
 #include <string>
 
@@ -23,8 +24,9 @@ inline std::size_t width(const std::string& s) {
 
 inline void row(std::ostream& out, const std::string& name, const std::string& value,
                 std::size_t column = 24) {
+    // A name as long as the column or longer keeps one space before its value.
     out << "  " << name;
-    for (std::size_t k = width(name); k < column; ++k) {
+    for (std::size_t k = width(name); k < std::max(column, width(name) + 1); ++k) {
         out << ' ';
     }
     out << value << '\n';
