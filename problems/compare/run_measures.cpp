@@ -1,6 +1,6 @@
 #include "problems/compare/run_measures.hpp"
 
-#include "core/contact_network.hpp"
+#include "core/frame_network.hpp"
 #include "core/packing_measures.hpp"
 #include "core/run_reader.hpp"
 #include "core/scene_reader.hpp"
@@ -15,46 +15,19 @@ namespace grains {
 
 namespace {
 
-// z* of one frame's contacts: the contact network from the frame's keys, force-bearing contacts
-// by |F·n| above 10⁻⁶ of the mean, rattlers removed as core/packing_measures.hpp.
+// z* of one frame's contacts: the contact network of the frame (core/frame_network.hpp),
+// force-bearing contacts by |F·n| above 10⁻⁶ of the mean, rattlers removed as
+// core/packing_measures.hpp.
 template <int D>
 double frame_coordination(const FrameContacts<D>& c, std::size_t grains, std::size_t walls,
                           double friction) {
-    const std::size_t m = c.size();
-    if (m == 0 || grains == 0) {
+    if (c.size() == 0 || grains == 0) {
         return 0.0;
     }
-    std::vector<ContactKey> keys(m);
-    std::vector<double> normal_force(m);
-    double mean = 0.0;
-    for (std::size_t k = 0; k < m; ++k) {
-        ContactKey key{std::min(c.i[k], c.j[k]), std::max(c.i[k], c.j[k]), {}};
-        if (key.j < grains) {
-            for (int a = 0; a < D; ++a) {
-                key.image[a] = c.shift[k][a];
-            }
-        }
-        keys[k] = key;
-        normal_force[k] = std::abs(c.force[k].dot(c.normal[k]));
-        mean += normal_force[k] / static_cast<double>(m);
-    }
-    std::vector<std::size_t> order(m);
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return keys[a] < keys[b]; });
-    std::vector<ContactKey> sorted;
-    std::vector<std::uint8_t> bearing;
-    for (std::size_t k : order) {
-        if (!sorted.empty() && sorted.back() == keys[k]) {
-            continue;
-        }
-        sorted.push_back(keys[k]);
-        bearing.push_back(normal_force[k] > 1e-6 * mean ? 1 : 0);
-    }
-    ContactNetwork<D> network(grains, walls);
-    network.update(sorted);
+    FrameNetwork<D> frame;
+    build_frame_network<D>(c, grains, {}, walls, 1e-6, frame);
     RattlerAnalysis analysis;
-    remove_rattlers<D>(network, bearing, default_min_contacts(D, friction), analysis);
+    remove_rattlers<D>(frame.network, frame.bearing, default_min_contacts(D, friction), analysis);
     return analysis.coordination();
 }
 
