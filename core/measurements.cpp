@@ -78,6 +78,13 @@ void for_segment_layers(double a, double b, double lower, double h, std::size_t 
     }
 }
 
+// The layer of N, each h thick from `lower`, that holds coordinate y; a centre past either end
+// (a grain overlapping a wall, or a layer grid of a bounded gap) counts in the end layer.
+std::size_t layer_of(double y, double lower, double h, std::size_t N) {
+    return static_cast<std::size_t>(
+        std::clamp(std::floor((y - lower) / h), 0.0, static_cast<double>(N - 1)));
+}
+
 // Fraction of the segment [a, b] inside [lower, upper).
 double segment_fraction(double a, double b, double lower, double upper) {
     if (a > b) {
@@ -301,10 +308,7 @@ Vec<D> Measurements<D>::flow_of(const State<D>& state, std::size_t i) const {
     case Flow::layers: {
         const std::size_t N = layer_flow_.size();
         const double h = (flow_upper_ - flow_lower_) / static_cast<double>(N);
-        const double u = (state.position[i][axis_] - flow_lower_) / h;
-        const auto k =
-            static_cast<std::size_t>(std::clamp(std::floor(u), 0.0, static_cast<double>(N - 1)));
-        return layer_flow_[k];
+        return layer_flow_[layer_of(state.position[i][axis_], flow_lower_, h, N)];
     }
     }
     return Vec<D>::Zero();
@@ -346,9 +350,7 @@ void Measurements<D>::mean_flow(const State<D>& state, double lower, double uppe
         if (scene_.boundary_grain(i)) {
             continue;
         }
-        const double u = (state.position[i][g] - lower) / h;
-        const auto k = static_cast<std::size_t>(
-            std::clamp(std::floor(u), 0.0, static_cast<double>(layers - 1)));
+        const std::size_t k = layer_of(state.position[i][g], lower, h, layers);
         layer_flow_[k] += scene_.grains.mass[i] * state.velocity[i];
         layer_mass_[k] += scene_.grains.mass[i];
     }
@@ -482,8 +484,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         const Vec<D>& v = state.velocity[i];
         const Vec<D> dv = v - flow_of(state, i);
         if (N > 0) {
-            const auto k = static_cast<std::size_t>(
-                std::clamp(std::floor((y - profiles_.lower) / h), 0.0, static_cast<double>(N - 1)));
+            const std::size_t k = layer_of(y, profiles_.lower, h, N);
             profiles_.velocity[k] += m * v;
             layer_mass_[k] += m;
             profiles_.stress[k] += m * dv * dv.transpose();
@@ -650,9 +651,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         if (scene_.boundary_grain(i)) {
             continue;
         }
-        const auto k = static_cast<std::size_t>(
-            std::clamp(std::floor((state.position[i][g] - profiles_.lower) / h), 0.0,
-                       static_cast<double>(N - 1)));
+        const std::size_t k = layer_of(state.position[i][g], profiles_.lower, h, N);
         dvk[k] += scene_.grains.mass[i] * (state.velocity[i] - profiles_.velocity[k]).squaredNorm();
     }
     // Local shear rate by central differences of the layers' mean flow velocity (one-sided at
