@@ -51,8 +51,15 @@ if(GRAINS_WERROR)
 endif()
 target_compile_options(grains_flags INTERFACE $<$<CONFIG:Release>:-O3>)
 if(GRAINS_SANITIZE)
+  # Three of UBSan's checks are left out: together they were 45 % of the instrumented compile
+  # time (solvers/cd/contact_dynamics.cpp: 47 s with them, 26 s without) and each is covered
+  # otherwise. A null dereference faults, and ASan reports the fault with its stack; `vptr`
+  # checks the dynamic type behind virtual calls and downcasts, and the project downcasts
+  # nothing (a call on a destroyed object is ASan's use-after-free); a misaligned access is
+  # harmless on x86-64 but for SSE loads of Eigen's fixed-size types, which fault.
   target_compile_options(grains_flags INTERFACE
-    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    -fsanitize=address,undefined -fno-sanitize=vptr,null,alignment -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
   # The programs are linked as position-dependent executables: the suite starts one process
   # per test case (about 200), and a sanitized position-independent test program spent a third
   # of its 0.3 s start-up applying its million relative relocations (0.31 s → 0.22 s per

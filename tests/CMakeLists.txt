@@ -68,7 +68,8 @@ endforeach()
 # preset); the warning is in the framework, not in the project's code. It is compiled without
 # optimisation: it only parses the command line and runs the cases, and at -O3 it was the
 # longest file of a clean build.
-set_source_files_properties(main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-O0"
+set_source_files_properties(main.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>;-O0"
   SKIP_UNITY_BUILD_INCLUSION ON)
 # The CLI tests run the `grains` program of the same tree: the test program's link waits for
 # it, its compilation does not (a target dependency would hold every test file until the

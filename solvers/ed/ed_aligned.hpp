@@ -20,8 +20,9 @@ struct CacheAligned {
     T* allocate(std::size_t n) {
         return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{cache_line}));
     }
-    void deallocate(T* p, std::size_t n) noexcept {
-        ::operator delete (p, n * sizeof(T), std::align_val_t{cache_line});
+    // The unsized aligned delete: the sized one needs -fsized-deallocation under clang.
+    void deallocate(T* p, std::size_t) noexcept {
+        ::operator delete (p, std::align_val_t{cache_line});
     }
 
     template <class U>
