@@ -117,18 +117,23 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/two_grains.toml")
 configure_file(problems/scenes/builtin_scenes.hpp.in
                "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/scenes/builtin_scenes.hpp" @ONLY)
-# The plotting script of `grains compare`, carried by the program and written beside each report.
-file(READ "${CMAKE_CURRENT_SOURCE_DIR}/problems/compare/plot_runs.py" GRAINS_PLOT_RUNS)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             "${CMAKE_CURRENT_SOURCE_DIR}/problems/compare/plot_runs.py")
-configure_file(problems/compare/plot_script.hpp.in
-               "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/compare/plot_script.hpp" @ONLY)
-# The force-chain script of `grains picture`, carried by the program likewise.
-file(READ "${CMAKE_CURRENT_SOURCE_DIR}/problems/cli/force_chains.py" GRAINS_FORCE_CHAINS)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             "${CMAKE_CURRENT_SOURCE_DIR}/problems/cli/force_chains.py")
-configure_file(problems/cli/picture_script.hpp.in
-               "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/cli/picture_script.hpp" @ONLY)
+# The Python scripts the program carries and writes beside its reports: `grains compare`'s
+# plots, `grains picture`'s force chains, `grains study`'s fits. grains_embed_script(VARIABLE
+# SCRIPT TEMPLATE) reads SCRIPT into VARIABLE and configures TEMPLATE (a .hpp.in) into the
+# generated headers, re-run when the script changes.
+function(grains_embed_script variable script template)
+  file(READ "${CMAKE_CURRENT_SOURCE_DIR}/${script}" ${variable})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+               "${CMAKE_CURRENT_SOURCE_DIR}/${script}")
+  string(REGEX REPLACE "\\.in$" "" header "${template}")
+  configure_file(${template} "${CMAKE_CURRENT_BINARY_DIR}/generated/${header}" @ONLY)
+endfunction()
+grains_embed_script(GRAINS_PLOT_RUNS problems/compare/plot_runs.py
+                    problems/compare/plot_script.hpp.in)
+grains_embed_script(GRAINS_FORCE_CHAINS problems/cli/force_chains.py
+                    problems/cli/picture_script.hpp.in)
+grains_embed_script(GRAINS_PLOT_STUDY problems/study/plot_study.py
+                    problems/study/plot_study_script.hpp.in)
 target_include_directories(grains_problems PUBLIC "${CMAKE_CURRENT_BINARY_DIR}/generated")
 # `grains validate` reads the validation cases' scene files from the source tree (or --source).
 # It runs md's and ed's Catch2 suites through the test program of this build tree (or --tests).

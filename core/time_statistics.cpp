@@ -182,4 +182,35 @@ SteadyState steady_state(std::span<const double> x) {
     return s;
 }
 
+TimedSeries finite_samples(std::span<const double> time, std::span<const double> x) {
+    TimedSeries s;
+    for (std::size_t k = 0; k < x.size() && k < time.size(); ++k) {
+        if (std::isfinite(x[k])) {
+            s.time.push_back(time[k]);
+            s.x.push_back(x[k]);
+        }
+    }
+    return s;
+}
+
+SeriesMean mean_from(const TimedSeries& series, double from) {
+    SeriesMean m;
+    const std::size_t n = series.x.size();
+    const auto first = static_cast<std::size_t>(
+        std::lower_bound(series.time.begin(), series.time.end(), from) - series.time.begin());
+    m.start_time = first < n ? series.time[first] : (n == 0 ? 0.0 : series.time.back());
+    m.mean = blocked_mean(std::span<const double>(series.x).subspan(std::min(first, n)));
+    const std::size_t used = n - m.mean.samples;
+    m.used_from = used < n ? series.time[used] : m.start_time;
+    return m;
+}
+
+SteadyStart steady_start(const TimedSeries& series) {
+    if (series.x.empty()) {
+        return {};
+    }
+    const SteadyState s = steady_state(series.x);
+    return {series.time[std::min(s.start, series.x.size() - 1)], s.found};
+}
+
 } // namespace grains

@@ -15,6 +15,7 @@
 // What is kept is then checked for a drift by Geweke's diagnostic (steady_state).
 #include <cstddef>
 #include <span>
+#include <vector>
 
 namespace grains {
 
@@ -52,5 +53,33 @@ double geweke_z(std::span<const double> x);
 // diagnostic (|z| ≤ 3). MSER-5 alone cuts transients that decay; a series that keeps drifting
 // (growing as t², say) can have its smallest MSER at no truncation at all.
 SteadyState steady_state(std::span<const double> x);
+
+// A series as a run file holds it, with the instants where it has no value (NaN: a measurement
+// without contacts or grains in its region) left out, with their times.
+struct TimedSeries {
+    std::vector<double> time;
+    std::vector<double> x;
+};
+
+TimedSeries finite_samples(std::span<const double> time, std::span<const double> x);
+
+// The blocked mean of the samples at t ≥ from (the first sample at or after it); used_from is
+// the time of the first sample the mean uses (blocking keeps the last 2^k samples).
+struct SeriesMean {
+    double start_time = 0.0; // of the first sample at or after `from`
+    double used_from = 0.0;
+    BlockedMean mean;
+};
+
+SeriesMean mean_from(const TimedSeries& series, double from);
+
+// The time where the steady state of the series starts (steady_state), and whether it was
+// found; an empty series starts at 0, not found.
+struct SteadyStart {
+    double time = 0.0;
+    bool found = false;
+};
+
+SteadyStart steady_start(const TimedSeries& series);
 
 } // namespace grains

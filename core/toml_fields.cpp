@@ -327,6 +327,46 @@ std::vector<double> TomlFields::numbers(std::string_view key, std::size_t length
     return out;
 }
 
+std::vector<std::string> TomlFields::strings(std::string_view key,
+                                             std::optional<std::vector<std::string>> fallback) {
+    const toml::node* node = raw(key);
+    if (node == nullptr) {
+        if (!fallback) {
+            missing(key);
+        }
+        return *fallback;
+    }
+    const auto* array = node->as_array();
+    if (array == nullptr) {
+        wrong(key, *node, "an array of strings");
+    }
+    if (array->empty()) {
+        fail(key, "expected an array of at least one string, found an empty one");
+    }
+    std::vector<std::string> out;
+    for (const toml::node& element : *array) {
+        const auto* s = element.as_string();
+        if (s == nullptr) {
+            fail(key, std::string("expected an array of strings, found ") + type_name(element) +
+                          " in it");
+        }
+        out.push_back(s->get());
+    }
+    return out;
+}
+
+std::vector<double> TomlFields::number_list(std::string_view key,
+                                            std::optional<std::vector<double>> fallback) {
+    // The length is the array's own; numbers() then checks the elements (or gives the
+    // fallback when the key is absent).
+    const toml::node* node = raw(key);
+    const auto* array = node == nullptr ? nullptr : node->as_array();
+    if (node != nullptr && (array == nullptr || array->empty())) {
+        wrong(key, *node, "an array of at least one number");
+    }
+    return numbers(key, array == nullptr ? 0 : array->size(), std::move(fallback));
+}
+
 std::vector<bool> TomlFields::booleans(std::string_view key, std::size_t length,
                                        std::optional<std::vector<bool>> fallback) {
     const toml::node* node = raw(key);

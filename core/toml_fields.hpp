@@ -64,6 +64,11 @@ class TomlFields {
                                 std::optional<std::vector<double>> fallback = {});
     std::vector<bool> booleans(std::string_view key, std::size_t length,
                                std::optional<std::vector<bool>> fallback = {});
+    // Lists of any length (at least one element).
+    std::vector<std::string> strings(std::string_view key,
+                                     std::optional<std::vector<std::string>> fallback = {});
+    std::vector<double> number_list(std::string_view key,
+                                    std::optional<std::vector<double>> fallback = {});
 
     template <int D>
     Vec<D> vector(std::string_view key, std::optional<Vec<D>> fallback = {}) {

@@ -12,6 +12,7 @@
 #include "problems/cli/solve_command.hpp"
 #include "problems/cli/validate_command.hpp"
 #include "problems/compare/compare.hpp"
+#include "problems/study/study_command.hpp"
 #include "solvers/registry.hpp"
 
 #include <CLI/CLI.hpp>
@@ -134,6 +135,18 @@ int main(int argc, char** argv) {
                             "mean diameters thick normal to the last axis)");
     picture_app->add_option("--python", picture.python, "Python with h5py and matplotlib");
 
+    StudyCommand study;
+    CLI::App* study_app = app.add_subcommand(
+        "study", "run a scene over a study's points and methods, measure and fit the laws");
+    study_app->add_option("study", study.study, "study file (TOML, docs/study.md)")->required();
+    study_app->add_option("--out,-o", study.directory,
+                          "directory for the runs and the report (default <study>-study)");
+    study_app->add_option("--jobs,-j", study.jobs, "runs at a time (default: one per core)")
+        ->check(CLI::PositiveNumber);
+    study_app->add_option("--python", study.python, "Python with matplotlib");
+    study_app->add_flag("--no-plots{false}", study.plots, "tables only, no Python");
+    study_app->add_flag("--quiet,-q", study.quiet, "no line per run");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -164,6 +177,9 @@ int main(int argc, char** argv) {
         }
         if (*picture_app) {
             return picture_command(picture, std::cout);
+        }
+        if (*study_app) {
+            return study_command(study, std::cout);
         }
         return demo_command(demo, std::cout);
     } catch (const SceneError& e) {

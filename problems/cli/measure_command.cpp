@@ -55,34 +55,23 @@ int measure_command(const MeasureCommand& command, std::ostream& out) {
     }
     std::vector<SeriesStatistics> table;
     for (const std::string& name : names) {
-        // Instants where the quantity has no value (NaN: a measurement without contacts or
-        // grains in its region) are left out, with their times.
-        const std::vector<double> all = reader->read_series(name);
-        std::vector<double> x, time;
-        for (std::size_t k = 0; k < all.size() && k < all_times.size(); ++k) {
-            if (std::isfinite(all[k])) {
-                x.push_back(all[k]);
-                time.push_back(all_times[k]);
-            }
-        }
+        const TimedSeries series = finite_samples(all_times, reader->read_series(name));
         SeriesStatistics s;
         s.name = name;
-        s.valued = !x.empty();
-        std::size_t first = 0;
+        s.valued = !series.x.empty();
+        double from = 0.0;
         if (command.from) {
-            first = static_cast<std::size_t>(
-                std::lower_bound(time.begin(), time.end(), *command.from) - time.begin());
-            s.steady = first < x.size();
+            from = *command.from;
+            s.steady = !series.time.empty() && series.time.back() >= from;
         } else {
-            const SteadyState steady = steady_state(x);
-            first = steady.start;
+            const SteadyStart steady = steady_start(series);
+            from = steady.time;
             s.steady = steady.found;
         }
-        first = std::min(first, x.size());
-        s.start_time = first < time.size() ? time[first] : (time.empty() ? 0.0 : time.back());
-        s.mean = blocked_mean(std::span<const double>(x).subspan(first));
-        const std::size_t used = x.size() - s.mean.samples;
-        s.used_from = used < time.size() ? time[used] : s.start_time;
+        const SeriesMean m = mean_from(series, from);
+        s.start_time = m.start_time;
+        s.used_from = m.used_from;
+        s.mean = m.mean;
         table.push_back(s);
     }
 

@@ -1,0 +1,250 @@
+#include "problems/study/study_file.hpp"
+
+#include "core/errors.hpp"
+#include "core/scene_limits.hpp"
+#include "core/toml_fields.hpp"
+#include "solvers/registry.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace grains {
+
+namespace {
+
+const toml::array* tables(TomlFields& top, std::string_view key) {
+    const toml::node* node = top.raw(key);
+    if (node == nullptr) {
+        return nullptr;
+    }
+    if (!node->is_array_of_tables()) {
+        top.fail(key, "expected an array of tables [[" + std::string(key) + "]]");
+    }
+    return node->as_array();
+}
+
+// A point or run name becomes a file name: letters, digits and `._-=+` only.
+void check_name(TomlFields& f, const std::string& name) {
+    if (name.empty() || name.size() > 64) {
+        f.fail("name", "must have 1 to 64 characters");
+    }
+    for (char c : name) {
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                        (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-' || c == '=' ||
+                        c == '+';
+        if (!ok) {
+            f.fail("name", "may hold only letters, digits and . _ - = + (it names the run files)");
+        }
+    }
+}
+
+void check_overrides(TomlFields& f, const std::vector<std::string>& overrides) {
+    for (const std::string& o : overrides) {
+        if (o.find('=') == std::string::npos || o.front() == '=') {
+            f.fail("set", "\"" + o + "\" is not KEY=VALUE");
+        }
+    }
+}
+
+StudyPoint read_point(TomlFields& f, std::size_t index) {
+    StudyPoint p;
+    p.name = f.string("name", "point" + std::to_string(index + 1));
+    check_name(f, p.name);
+    p.overrides = f.strings("set", std::vector<std::string>{});
+    check_overrides(f, p.overrides);
+    if (const toml::node* values = f.raw("values")) {
+        const toml::table* table = values->as_table();
+        if (table == nullptr) {
+            f.fail("values", "expected a table of numbers: values = { name = 1.0 }");
+        }
+        for (const auto& [key, node] : *table) {
+            const std::optional<double> x = node.value<double>();
+            if (!x || !std::isfinite(*x)) {
+                f.fail("values", "\"" + std::string(key.str()) + "\" must be a finite number");
+            }
+            p.values[std::string(key.str())] = *x;
+        }
+    }
+    f.finish();
+    return p;
+}
+
+StudyFit read_fit(TomlFields& f) {
+    StudyFit fit;
+    const std::string law = f.choice("law", {"linear", "proportional", "arrest"});
+    fit.law = law == "linear" ? FitLaw::linear
+                              : (law == "proportional" ? FitLaw::proportional : FitLaw::arrest);
+    fit.x = f.string("x");
+    fit.y = f.string("y");
+    fit.name = f.string("name", fit.y + "(" + fit.x + ")");
+    const std::size_t count = fit_parameter_count(fit.law);
+    std::vector<std::string> names;
+    for (std::size_t k = 0; k < count; ++k) {
+        names.push_back("p" + std::to_string(k));
+    }
+    fit.parameters = f.strings("parameters", names);
+    if (fit.parameters.size() != count) {
+        f.fail("parameters", "the " + law + " law has " + std::to_string(count) + " parameters, " +
+                                 std::to_string(fit.parameters.size()) + " names given");
+    }
+    fit.reference = f.number_list("reference", std::vector<double>{});
+    if (!fit.reference.empty() && fit.reference.size() != count) {
+        f.fail("reference", "the " + law + " law has " + std::to_string(count) + " parameters");
+    }
+    fit.start = f.number_list("start", std::vector<double>{});
+    if (!fit.start.empty() && fit.start.size() != count) {
+        f.fail("start", "the " + law + " law has " + std::to_string(count) + " parameters");
+    }
+    if (f.has("x_min")) {
+        fit.x_min = f.number("x_min", Range::any());
+    }
+    if (f.has("x_max")) {
+        fit.x_max = f.number("x_max", Range::any());
+    }
+    f.finish();
+    return fit;
+}
+
+} // namespace
+
+std::vector<std::string> default_study_series() {
+    return {"solid_fraction",   "effective_friction", "inertial_number",
+            "pressure",         "shear_stress",       "coordination",
+            "rattler_fraction", "mobilisation",       "velocity_fluctuation"};
+}
+
+std::size_t fit_parameter_count(FitLaw law) {
+    switch (law) {
+    case FitLaw::linear:
+        return 2;
+    case FitLaw::proportional:
+        return 1;
+    case FitLaw::arrest:
+        return 3;
+    }
+    return 0;
+}
+
+std::string fit_law_name(FitLaw law) {
+    switch (law) {
+    case FitLaw::linear:
+        return "linear";
+    case FitLaw::proportional:
+        return "proportional";
+    case FitLaw::arrest:
+        return "arrest";
+    }
+    return {};
+}
+
+Study read_study(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        throw SceneError(path.string() + ": cannot open the study file");
+    }
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    Study study;
+    study.path = path;
+    study.source_text = buffer.str();
+    const std::string& text = study.source_text;
+    check_nesting(text, path.string());
+    toml::table doc;
+    try {
+        doc = toml::parse(text, path.string());
+    } catch (const toml::parse_error& e) {
+        throw SceneError(where(e.source(), path.string()) +
+                         "malformed TOML: " + std::string(e.description()));
+    }
+    TomlFields top(doc, "", path.string(), text);
+    study.scene = path.parent_path() / top.string("scene");
+    if (!std::filesystem::exists(study.scene)) {
+        top.fail("scene", "no such file: " + study.scene.string());
+    }
+    study.description = top.string("description", "");
+    study.methods = top.strings("methods", std::vector<std::string>{"md"});
+    const std::vector<std::string> known = method_names();
+    std::set<std::string> seen;
+    for (const std::string& m : study.methods) {
+        if (std::find(known.begin(), known.end(), m) == known.end()) {
+            top.fail("methods", "unknown method \"" + m + "\"");
+        }
+        if (!seen.insert(m).second) {
+            top.fail("methods", "\"" + m + "\" is listed twice");
+        }
+    }
+    study.overrides = top.strings("set", std::vector<std::string>{});
+    check_overrides(top, study.overrides);
+    study.chain = top.boolean("chain", false);
+    study.series = top.strings("series", default_study_series());
+    if (top.has("steady_from")) {
+        study.steady_from = top.number("steady_from", Range::non_negative());
+    }
+    if (const toml::node* node = top.raw("method")) {
+        const toml::table* table = node->as_table();
+        if (table == nullptr) {
+            top.fail("method", "expected a table [method.NAME]");
+        }
+        for (const auto& [key, value] : *table) {
+            const std::string name(key.str());
+            if (std::find(study.methods.begin(), study.methods.end(), name) ==
+                study.methods.end()) {
+                top.fail("method", "[method." + name + "]: \"" + name +
+                                       "\" is not among the study's methods");
+            }
+            if (!value.is_table()) {
+                top.fail("method", "[method." + name + "] must be a table");
+            }
+            TomlFields f(*value.as_table(), "[method." + name + "]", path.string(), text);
+            study.method_overrides[name] = f.strings("set", std::vector<std::string>{});
+            check_overrides(f, study.method_overrides[name]);
+            f.finish();
+        }
+    }
+    const toml::array* points = tables(top, "point");
+    if (points == nullptr) {
+        top.fail_table("a study needs at least one [[point]]");
+    }
+    std::set<std::string> point_names;
+    for (std::size_t k = 0; k < points->size(); ++k) {
+        TomlFields f(*points->get(k)->as_table(), "[[point]] " + std::to_string(k + 1),
+                     path.string(), text);
+        StudyPoint p = read_point(f, k);
+        if (!point_names.insert(p.name).second) {
+            f.fail("name", "\"" + p.name + "\" names two points");
+        }
+        study.points.push_back(std::move(p));
+    }
+    if (const toml::array* fits = tables(top, "fit")) {
+        for (std::size_t k = 0; k < fits->size(); ++k) {
+            TomlFields f(*fits->get(k)->as_table(), "[[fit]] " + std::to_string(k + 1),
+                         path.string(), text);
+            StudyFit fit = read_fit(f);
+            for (const std::string* axis : {&fit.x, &fit.y}) {
+                const bool value = axis->rfind("values.", 0) == 0;
+                if (value) {
+                    const std::string name = axis->substr(7);
+                    for (const StudyPoint& p : study.points) {
+                        if (!p.values.contains(name)) {
+                            f.fail(axis == &fit.x ? "x" : "y",
+                                   "point \"" + p.name + "\" has no value \"" + name + "\"");
+                        }
+                    }
+                } else if (std::find(study.series.begin(), study.series.end(), *axis) ==
+                           study.series.end()) {
+                    f.fail(axis == &fit.x ? "x" : "y",
+                           "\"" + *axis +
+                               "\" is neither a measured series (list it in `series`) "
+                               "nor values.NAME");
+                }
+            }
+            study.fits.push_back(std::move(fit));
+        }
+    }
+    top.finish();
+    return study;
+}
+
+} // namespace grains

@@ -1,0 +1,218 @@
+#include "problems/study/study_fit.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace grains {
+
+namespace {
+
+// ∂y/∂p at x, one entry per parameter.
+Eigen::VectorXd gradient(FitLaw law, std::span<const double> p, double x) {
+    Eigen::VectorXd g(static_cast<Eigen::Index>(p.size()));
+    switch (law) {
+    case FitLaw::linear:
+        g << 1.0, x;
+        break;
+    case FitLaw::proportional:
+        g << x;
+        break;
+    case FitLaw::arrest: {
+        const double u = x - p[2];
+        g << (p[1] - x) / u, p[0] / u, p[0] * (p[1] - x) / (u * u);
+        break;
+    }
+    }
+    return g;
+}
+
+// dy/dx at x: what an error of x becomes in y.
+double slope(FitLaw law, std::span<const double> p, double x) {
+    switch (law) {
+    case FitLaw::linear:
+        return p[1];
+    case FitLaw::proportional:
+        return p[0];
+    case FitLaw::arrest:
+        return -p[0] * (p[1] - p[2]) / ((x - p[2]) * (x - p[2]));
+    }
+    return 0.0;
+}
+
+// The arrest law is defined for x > p2 only (θ above θ_m).
+bool in_domain(FitLaw law, std::span<const double> p, std::span<const FitPoint> points) {
+    if (law != FitLaw::arrest) {
+        return true;
+    }
+    return std::all_of(points.begin(), points.end(), [&](const FitPoint& q) { return q.x > p[2]; });
+}
+
+double chi2_of(FitLaw law, std::span<const double> p, std::span<const FitPoint> points,
+               const std::vector<double>& weight) {
+    if (!in_domain(law, p, points)) {
+        return std::numeric_limits<double>::infinity();
+    }
+    double chi2 = 0.0;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        const double r = points[k].y - fit_law_value(law, p, points[k].x);
+        chi2 += weight[k] * r * r;
+    }
+    return std::isfinite(chi2) ? chi2 : std::numeric_limits<double>::infinity();
+}
+
+std::vector<double> start_values(FitLaw law, std::span<const FitPoint> points) {
+    if (law != FitLaw::arrest) {
+        return std::vector<double>(fit_parameter_count(law), 0.0);
+    }
+    // θ_m a little below the smallest angle, θ_M above the largest, B by least squares on
+    // the shape (p1 − x)/(x − p2) they give.
+    double lo = points.front().x, hi = points.front().x;
+    for (const FitPoint& q : points) {
+        lo = std::min(lo, q.x);
+        hi = std::max(hi, q.x);
+    }
+    const double span = std::max(hi - lo, 1e-3 * std::max(1.0, std::abs(hi)));
+    std::vector<double> p{1.0, hi + 0.5 * span, lo - 0.1 * span};
+    double num = 0.0, den = 0.0;
+    for (const FitPoint& q : points) {
+        const double shape = (p[1] - q.x) / (q.x - p[2]);
+        num += q.y * shape;
+        den += shape * shape;
+    }
+    p[0] = den > 0.0 ? num / den : 1.0;
+    return p;
+}
+
+// Levenberg–Marquardt at fixed weights; returns false when it cannot decrease χ² to a
+// stationary point in the iterations allowed.
+bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<double>& weight,
+              std::vector<double>& p) {
+    const auto m = static_cast<Eigen::Index>(p.size());
+    double chi2 = chi2_of(law, p, points, weight);
+    if (!std::isfinite(chi2)) {
+        return false;
+    }
+    double lambda = 1e-3;
+    for (int iteration = 0; iteration < 500; ++iteration) {
+        Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m, m);
+        Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
+        for (std::size_t k = 0; k < points.size(); ++k) {
+            const Eigen::VectorXd g = gradient(law, p, points[k].x);
+            const double r = points[k].y - fit_law_value(law, p, points[k].x);
+            a += weight[k] * g * g.transpose();
+            b += weight[k] * r * g;
+        }
+        bool accepted = false;
+        while (lambda < 1e16) {
+            Eigen::MatrixXd damped = a;
+            damped.diagonal() += lambda * a.diagonal().cwiseMax(1e-300);
+            const Eigen::VectorXd step = damped.ldlt().solve(b);
+            std::vector<double> trial(p);
+            for (Eigen::Index j = 0; j < m; ++j) {
+                trial[static_cast<std::size_t>(j)] += step(j);
+            }
+            const double c = chi2_of(law, trial, points, weight);
+            if (c <= chi2) {
+                const double change = chi2 - c;
+                const double size = step.norm();
+                p = trial;
+                chi2 = c;
+                lambda = std::max(lambda / 10.0, 1e-12);
+                accepted = true;
+                double scale = 0.0;
+                for (double v : p) {
+                    scale = std::max(scale, std::abs(v));
+                }
+                if (change <= 1e-14 * std::max(chi2, 1e-300) || size <= 1e-13 * (1.0 + scale)) {
+                    return true;
+                }
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if (!accepted) {
+            // No step decreases χ²: a minimum to round-off.
+            return true;
+        }
+    }
+    return false;
+}
+
+} // namespace
+
+double fit_law_value(FitLaw law, std::span<const double> p, double x) {
+    switch (law) {
+    case FitLaw::linear:
+        return p[0] + p[1] * x;
+    case FitLaw::proportional:
+        return p[0] * x;
+    case FitLaw::arrest:
+        return p[0] * (p[1] - x) / (x - p[2]);
+    }
+    return 0.0;
+}
+
+FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const double> start) {
+    FitResult result;
+    const std::size_t m = fit_parameter_count(law);
+    result.points = points.size();
+    if (points.size() < m) {
+        result.failure =
+            std::to_string(points.size()) + " points for " + std::to_string(m) + " parameters";
+        return result;
+    }
+    result.dof = points.size() - m;
+    result.weighted = std::all_of(points.begin(), points.end(), [](const FitPoint& q) {
+        return std::isfinite(q.sy) && q.sy > 0.0;
+    });
+    std::vector<double> p =
+        start.empty() ? start_values(law, points) : std::vector<double>(start.begin(), start.end());
+    std::vector<double> weight(points.size(), 1.0);
+    // Effective variance: the weights depend on the slope at the solution, which depends on the
+    // weights; a few passes reach the fixed point to far below the error bars.
+    for (int pass = 0; pass < (result.weighted ? 6 : 1); ++pass) {
+        if (result.weighted) {
+            for (std::size_t k = 0; k < points.size(); ++k) {
+                const double sx = std::isfinite(points[k].sx) ? points[k].sx : 0.0;
+                const double s = pass == 0 ? 0.0 : slope(law, p, points[k].x) * sx;
+                weight[k] = 1.0 / (points[k].sy * points[k].sy + s * s);
+            }
+        }
+        if (!minimise(law, points, weight, p)) {
+            result.failure = "no convergence (try other start values)";
+            return result;
+        }
+    }
+    result.chi2 = chi2_of(law, p, points, weight);
+    const auto n = static_cast<Eigen::Index>(m);
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        const Eigen::VectorXd g = gradient(law, p, points[k].x);
+        a += weight[k] * g * g.transpose();
+    }
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(a);
+    if (!lu.isInvertible()) {
+        result.failure = "the points do not determine the parameters (singular normal matrix)";
+        return result;
+    }
+    Eigen::MatrixXd covariance = lu.inverse();
+    const double reduced = result.dof > 0 ? result.chi2 / static_cast<double>(result.dof)
+                                          : std::numeric_limits<double>::quiet_NaN();
+    if (!result.weighted) {
+        covariance *= result.dof > 0 ? reduced : std::numeric_limits<double>::quiet_NaN();
+    } else if (result.dof > 0 && reduced > 1.0) {
+        covariance *= reduced;
+        result.scaled = true;
+    }
+    result.parameters = p;
+    for (Eigen::Index j = 0; j < n; ++j) {
+        result.errors.push_back(std::sqrt(std::max(covariance(j, j), 0.0)));
+    }
+    result.ok = true;
+    return result;
+}
+
+} // namespace grains

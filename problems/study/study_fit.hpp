@@ -1,0 +1,46 @@
+#pragma once
+// Least-squares fits of the seed's laws to a study's measurements, each point with its error
+// bars (docs/study.md, "Fits"):
+//
+//   linear        y = p0 + p1 x          Φ(I) = Φ_m − b I, μ*(I) = μ_s* + a I
+//   proportional  y = p0 x               the flow rule V/√(gH) = β H/H_stop(θ)
+//   arrest        y = p0 (p1 − x)/(x − p2)   H_stop(θ) = B (θ_M − θ)/(θ − θ_m)
+//
+// Weights are 1/σ² with the effective variance σ² = σ_y² + (dy/dx σ_x)² (Orear 1982: the
+// errors of x, here measured too, count through the law's slope), iterated to a fixed point.
+// The linear laws are solved exactly (normal equations), the arrest law by Levenberg–Marquardt.
+// Parameter errors come from the covariance (JᵀWJ)⁻¹, multiplied by χ²/ν when that exceeds 1
+// (Birge's ratio: the points scatter more than their error bars say, which the steady-state
+// error bars of short runs often do). Points without error bars (σ = 0 or not finite
+// everywhere) are fitted unweighted, their errors then from the residual scatter alone.
+#include "problems/study/study_file.hpp"
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace grains {
+
+struct FitPoint {
+    double x = 0.0, y = 0.0;
+    double sx = 0.0, sy = 0.0; // standard errors (0: none)
+};
+
+struct FitResult {
+    bool ok = false;
+    std::string failure; // why not ok: too few points, singular, no convergence
+    std::vector<double> parameters;
+    std::vector<double> errors;
+    double chi2 = 0.0;     // Σ r²/σ² at the solution (unweighted: Σ r²)
+    std::size_t dof = 0;   // points − parameters
+    bool weighted = false; // the points had error bars
+    bool scaled = false;   // errors multiplied by √(χ²/ν)
+    std::size_t points = 0;
+};
+
+// The law's value at x for the given parameters.
+double fit_law_value(FitLaw law, std::span<const double> p, double x);
+
+FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const double> start = {});
+
+} // namespace grains

@@ -1,0 +1,221 @@
+// `grains study`: the fits against their closed forms, the study file's checks, and a whole
+// study of real runs (the free-flight method, cheap): its table, its fit, a failed point, and
+// a second start that keeps what the first completed.
+#include "core/errors.hpp"
+#include "problems/study/study_command.hpp"
+#include "problems/study/study_fit.hpp"
+#include "tests/support/text_file.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <sstream>
+#include <unistd.h>
+
+using namespace grains;
+
+namespace {
+
+std::filesystem::path study_scratch(const std::string& name) {
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("grains_study_test_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+std::filesystem::path write_study(const std::string& name, const std::string& text) {
+    const std::filesystem::path path = study_scratch(name);
+    std::ofstream(path) << text;
+    return path;
+}
+
+// The closed form of the straight-line fit with equal error bars σ: var(slope) = σ²/Sxx,
+// var(intercept) = σ² Σx²/(n Sxx).
+struct LineErrors {
+    double intercept, slope;
+};
+
+LineErrors line_errors(const std::vector<FitPoint>& points, double sigma) {
+    double mean = 0.0, sum2 = 0.0;
+    for (const FitPoint& p : points) {
+        mean += p.x;
+        sum2 += p.x * p.x;
+    }
+    const double n = static_cast<double>(points.size());
+    mean /= n;
+    double sxx = 0.0;
+    for (const FitPoint& p : points) {
+        sxx += (p.x - mean) * (p.x - mean);
+    }
+    return {sigma * std::sqrt(sum2 / (n * sxx)), sigma / std::sqrt(sxx)};
+}
+
+} // namespace
+
+TEST_CASE("study fits: a straight line through exact points, errors from the error bars",
+          "[problems][study]") {
+    std::vector<FitPoint> points;
+    for (int k = 0; k < 8; ++k) {
+        const double x = 0.01 * std::pow(1.8, k);
+        points.push_back({x, 0.3 + 1.1 * x, 0.0, 0.01});
+    }
+    const FitResult r = fit_law(FitLaw::linear, points);
+    REQUIRE(r.ok);
+    CHECK(r.weighted);
+    CHECK_FALSE(r.scaled); // χ² ≈ 0 < ν: the error bars are kept as they are
+    CHECK(r.parameters[0] == Approx(0.3).margin(1e-12));
+    CHECK(r.parameters[1] == Approx(1.1).epsilon(1e-12));
+    const LineErrors e = line_errors(points, 0.01);
+    CHECK(r.errors[0] == Approx(e.intercept).epsilon(1e-9));
+    CHECK(r.errors[1] == Approx(e.slope).epsilon(1e-9));
+}
+
+TEST_CASE("study fits: scatter beyond the error bars scales the errors by Birge's ratio",
+          "[problems][study]") {
+    std::vector<FitPoint> points;
+    for (int k = 0; k < 10; ++k) {
+        const double x = 0.1 * k;
+        // ±0.05 about the line, alternating, against error bars of 0.01: χ²/ν ≈ 25 · 10/8.
+        points.push_back({x, 2.0 - 0.5 * x + (k % 2 == 0 ? 0.05 : -0.05), 0.0, 0.01});
+    }
+    const FitResult r = fit_law(FitLaw::linear, points);
+    REQUIRE(r.ok);
+    CHECK(r.scaled);
+    const double birge = std::sqrt(r.chi2 / static_cast<double>(r.dof));
+    CHECK(birge > 4.0);
+    const LineErrors e = line_errors(points, 0.01);
+    CHECK(r.errors[1] == Approx(e.slope * birge).epsilon(1e-9));
+}
+
+TEST_CASE("study fits: errors of x count through the slope (effective variance)",
+          "[problems][study]") {
+    std::vector<FitPoint> points;
+    for (int k = 0; k < 6; ++k) {
+        const double x = 1.0 + k;
+        points.push_back({x, 3.0 * x - 1.0, 0.02, 0.04});
+    }
+    const FitResult r = fit_law(FitLaw::linear, points);
+    REQUIRE(r.ok);
+    CHECK(r.parameters[1] == Approx(3.0).epsilon(1e-12));
+    // σ_eff² = σ_y² + (3 σ_x)² = 0.04² + 0.06².
+    const LineErrors e = line_errors(points, std::hypot(0.04, 0.06));
+    CHECK(r.errors[1] == Approx(e.slope).epsilon(1e-9));
+    CHECK(r.errors[0] == Approx(e.intercept).epsilon(1e-9));
+}
+
+TEST_CASE("study fits: the arrest law and the flow rule recover their parameters",
+          "[problems][study]") {
+    // H_stop(θ) = B (θ_M − θ)/(θ − θ_m) with the seed's B = 1.2 d, θ_M = 35°, θ_m = 13.5°,
+    // from the default start (no guess given).
+    std::vector<FitPoint> arrest;
+    for (double theta : {15.0, 17.0, 19.0, 22.0, 25.0, 28.0, 31.0}) {
+        arrest.push_back({theta, 1.2 * (35.0 - theta) / (theta - 13.5), 0.0, 0.05});
+    }
+    const FitResult h = fit_law(FitLaw::arrest, arrest);
+    REQUIRE(h.ok);
+    CHECK(h.parameters[0] == Approx(1.2).epsilon(1e-7));
+    CHECK(h.parameters[1] == Approx(35.0).epsilon(1e-7));
+    CHECK(h.parameters[2] == Approx(13.5).epsilon(1e-7));
+    std::vector<FitPoint> flow;
+    for (double x : {1.0, 2.0, 4.0, 8.0}) {
+        flow.push_back({x, 0.1 * x, 0.0, 0.0}); // no error bars: unweighted
+    }
+    const FitResult beta = fit_law(FitLaw::proportional, flow);
+    REQUIRE(beta.ok);
+    CHECK_FALSE(beta.weighted);
+    CHECK(beta.parameters[0] == Approx(0.1).epsilon(1e-12));
+    const FitResult few = fit_law(FitLaw::arrest, std::span(arrest).first(2));
+    CHECK_FALSE(few.ok);
+    CHECK(few.failure == "2 points for 3 parameters");
+}
+
+TEST_CASE("study file: its errors name the key and the problem", "[problems][study]") {
+    const std::string scene =
+        (std::filesystem::path(GRAINS_SOURCE_DIR) / "problems/scenes/two_grains.toml").string();
+    const auto message = [&](const std::string& body) {
+        const std::filesystem::path path =
+            write_study("bad.toml", "scene = \"" + scene + "\"\n" + body);
+        try {
+            StudyCommand command;
+            command.study = path;
+            command.directory = study_scratch("bad-study");
+            std::ostringstream out;
+            study_command(command, out);
+        } catch (const SceneError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    CHECK_THAT(message("methods = [\"mdd\"]\n[[point]]\n"),
+               Catch::Contains("methods") && Catch::Contains("unknown method \"mdd\""));
+    CHECK_THAT(message(""), Catch::Contains("at least one [[point]]"));
+    CHECK_THAT(message("[[point]]\nname = \"a/b\"\n"), Catch::Contains("may hold only"));
+    CHECK_THAT(message("[[point]]\nset = [\"duration\"]\n"),
+               Catch::Contains("\"duration\" is not KEY=VALUE"));
+    CHECK_THAT(message("[[point]]\nvalue = 1\n"), Catch::Contains("unknown key 'value'"));
+    CHECK_THAT(message("[[point]]\n[[fit]]\nlaw = \"linear\"\nx = \"values.v\"\ny = "
+                       "\"kinetic_energy\"\n"),
+               Catch::Contains("has no value \"v\""));
+    CHECK_THAT(message("series = [\"pressure\"]\n[[point]]\n[[fit]]\nlaw = \"linear\"\nx = "
+                       "\"pressure\"\ny = \"kinetic_energy\"\n"),
+               Catch::Contains("neither a measured series"));
+    CHECK_THAT(message("[[point]]\n[[fit]]\nlaw = \"cubic\"\nx = \"a\"\ny = \"b\"\n"),
+               Catch::Contains("law"));
+}
+
+TEST_CASE("study: free flights over three speeds, their kinetic energy fitted, then resumed",
+          "[problems][study]") {
+    // Two disks of mass π/4 in free flight, grain 0 at speed v and grain 1 at 1: the kinetic
+    // energy is π/8 (v² + 1) at every instant, so the straight-line fit against v² has both
+    // parameters π/8, exactly; the constant series has no spread, so the fit is unweighted.
+    const std::string scene =
+        (std::filesystem::path(GRAINS_SOURCE_DIR) / "problems/scenes/two_grains.toml").string();
+    std::string text = "scene = \"" + scene +
+                       "\"\nmethods = [\"free\"]\nseries = [\"kinetic_energy\", \"momentum_x\"]\n";
+    for (int v = 1; v <= 3; ++v) {
+        text += "[[point]]\nname = \"v" + std::to_string(v) + "\"\nset = [\"grain.0.velocity=[" +
+                std::to_string(v) + ",0]\"]\nvalues = { v2 = " + std::to_string(v * v) + " }\n";
+    }
+    text += "[[point]]\nname = \"bad\"\nset = [\"grain.0.diameter=-1\"]\nvalues = { v2 = 0 }\n";
+    text += "[[fit]]\nlaw = \"linear\"\nx = \"values.v2\"\ny = \"kinetic_energy\"\n"
+            "parameters = [\"K1\", \"half_m\"]\n";
+    StudyCommand command;
+    command.study = write_study("free.study.toml", text);
+    command.directory = study_scratch("free-study");
+    command.program = GRAINS_CLI;
+    command.jobs = 2;
+    command.plots = false;
+    command.quiet = true;
+    std::ostringstream out;
+    CHECK(study_command(command, out) == 2); // the bad point fails, the others complete
+    CHECK_THAT(out.str(), Catch::Contains("3 run, 0 kept, 1 failed"));
+    const std::string table = test::read_text(command.directory / "table.csv");
+    CHECK_THAT(table, Catch::Contains("v2,free,completed,1,"));
+    CHECK_THAT(table, Catch::Contains("bad,free,failed"));
+    const std::string fits = test::read_text(command.directory / "fits.csv");
+    std::istringstream lines(fits);
+    std::string header, k1, half_m;
+    std::getline(lines, header);
+    std::getline(lines, k1);
+    std::getline(lines, half_m);
+    const auto value = [](const std::string& row) {
+        // fit,method,law,x,y,ok,parameter,value,…
+        std::istringstream s(row);
+        std::string field;
+        for (int k = 0; k < 8; ++k) {
+            std::getline(s, field, ',');
+        }
+        return std::stod(field);
+    };
+    CHECK(value(k1) == Approx(std::numbers::pi / 8).epsilon(1e-12));
+    CHECK(value(half_m) == Approx(std::numbers::pi / 8).epsilon(1e-12));
+    CHECK_THAT(test::read_text(command.directory / "study.md"),
+               Catch::Contains("bad-free: exit 1") && Catch::Contains("diameter"));
+
+    // Started again: the completed runs are kept, only the failed one runs again.
+    std::ostringstream again;
+    CHECK(study_command(command, again) == 2);
+    CHECK_THAT(again.str(), Catch::Contains("0 run, 3 kept, 1 failed"));
+}
