@@ -11,6 +11,13 @@
 // advance() may end at a time slightly before `until` when the method steps on a fixed grid
 // (it never steps past `until`): the frame records state.time, not the requested instant.
 //
+// Continuation (`from = "run.h5"`, docs/scene-file.md): instead of start(state), the driver calls
+//     restore(state, history)      with the state of a frame and the history the same method
+//                                  wrote with it (history(), after start() or an advance())
+// after which advance() takes the same steps, bit for bit, as the method that wrote the frame.
+// A method that keeps nothing between steps beyond the state may restore from the state alone;
+// the default refuses (SceneError naming the method).
+//
 // Interruption: a method checks stop_requested() at every step (or every few hundred events)
 // and, once it is set, returns from advance() early with `state` consistent at the time it
 // reached (state.time < until); the driver writes that state as a last frame.
@@ -20,6 +27,7 @@
 // the driver writes that state as a last frame.
 #include "core/frame_contacts.hpp"
 #include "core/frame_grain_counts.hpp"
+#include "core/method_history.hpp"
 #include "core/scene.hpp"
 #include "core/state.hpp"
 
@@ -49,6 +57,20 @@ class Method {
     virtual std::vector<std::string> series_names() const { return {}; }
 
     virtual void start(State<D>& state) { (void)state; }
+    // The history that, with `state`, continues the run exactly (above); empty: none kept.
+    virtual void history(const State<D>& state, MethodHistory& out) const {
+        (void)state;
+        out.clear();
+    }
+    // Takes the place of start(state) for a continued run: `state` is the frame's (time, grains,
+    // walls, bodies, cell), `history` what history() gave with it. Throws SceneError when the
+    // history does not fit the scene (another method, another contact count…).
+    virtual void restore(State<D>& state, const MethodHistory& history) {
+        (void)state;
+        (void)history;
+        throw SceneError(name() + " cannot continue a run from a frame (`from`): continuation is "
+                                  "implemented for md and cd");
+    }
     virtual void advance(State<D>& state, double until) = 0;
 
     // One value per series_names() entry, at the state of the last advance().

@@ -1,6 +1,7 @@
 #include "core/run_loop.hpp"
 
 #include "core/boundary_motion.hpp"
+#include "core/continuation.hpp"
 #include "core/errors.hpp"
 #include "core/measurements.hpp"
 #include "core/number_text.hpp"
@@ -82,6 +83,23 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     state.time = 0.0;
     summary.method = method.name();
     summary.grains = scene.grain_count();
+    // A continued run (core/continuation.hpp) starts from its frame, restored before the output
+    // file is created, so that a bad `from` leaves no file behind.
+    const bool continued = !scene.from.empty();
+    std::size_t continued_frame = 0;
+    if (continued) {
+        std::error_code ignored;
+        if (!options.output.empty() &&
+            std::filesystem::equivalent(options.output, scene.from, ignored)) {
+            throw SceneError("from = \"" + scene.from +
+                             "\": the output is the file being continued; write another file");
+        }
+        Continuation<D> c = read_continuation<D>(scene, method.name());
+        state = std::move(c.state);
+        continued_frame = c.frame;
+        method.restore(state, c.history);
+        summary.simulated_time = state.time;
+    }
 
     // Series: the common observables, the boundary's (core/boundary_motion.hpp), the
     // measurements (core/measurements.hpp), the method's.
@@ -108,6 +126,9 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
             tensors.push_back({t.name, measured_first + t.first});
         }
         writer->add_tensor_series(tensors);
+        if (continued) {
+            writer->set_origin(scene.from, continued_frame, state.time);
+        }
         if (measurements.has_profiles()) {
             writer->add_profiles(measurements.layer_count(), measurements.axis());
         }
@@ -121,6 +142,7 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     std::vector<double> row(names.size());
     FrameContacts<D> contacts;
     FrameGrainCounts counts;
+    MethodHistory history;
     // check: the common series must be finite too (a velocity of 1e154 is finite, its kinetic
     // energy is not); not checked when the last good state of a failed run is recorded.
     auto record = [&](bool check) {
@@ -141,7 +163,13 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
                              std::span<double>(row.data() + measured_first, measured.size()));
         method.grain_counts(counts);
         if (writer) {
-            writer->write_frame(state, contacts, counts);
+            // The history of a failed run's last state is not one its steps would continue.
+            if (check) {
+                method.history(state, history);
+            } else {
+                history.clear();
+            }
+            writer->write_frame(state, contacts, counts, history);
             if (measurements.has_profiles()) {
                 writer->append_profiles(state.time, measurements.profiles());
             }
@@ -158,10 +186,16 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     const auto instants =
         static_cast<std::size_t>(output_instant_count(scene.duration, scene.output_interval));
     try {
-        method.start(state);
-        record(true);
+        // A continued run's frame is the source's: its first frame is the next instant.
+        std::size_t first = 1;
+        if (continued) {
+            first = first_instant_after(state.time, scene.duration, scene.output_interval);
+        } else {
+            method.start(state);
+            record(true);
+        }
         const double last = output_instant(instants - 1, scene.duration, scene.output_interval);
-        for (std::size_t k = 1; k < instants; ++k) {
+        for (std::size_t k = first; k < instants; ++k) {
             if (stop_value() != 0) {
                 summary.interrupted_by = stop_value();
                 break;

@@ -78,6 +78,9 @@ RunReader::RunReader(const std::filesystem::path& file) : path_(file) {
     overrides_ = hdf5::read_string_attribute(root, "overrides", path_);
     version_ = hdf5::read_string_attribute(root, "version", path_);
     status_ = hdf5::read_string_attribute(root, "status", path_);
+    if (hdf5::attribute_exists(root, "from")) {
+        from_ = hdf5::read_string_attribute(root, "from", path_);
+    }
     seed_ = hdf5::read_unsigned_attribute(root, "seed", path_);
     grains_ = nonnegative(hdf5::read_integer_attribute(root, "grains", path_), "grains", path_);
     walls_ = nonnegative(hdf5::read_integer_attribute(root, "walls", path_), "walls", path_);
@@ -236,6 +239,58 @@ State<D> RunReader::read_state(std::size_t frame) const {
     if (walls_ > 0) {
         hdf5::read_dataset(f, "wall_point", H5T_NATIVE_DOUBLE, walls_, D, s.wall_point.data(),
                            path_);
+        // The boundary's state beyond wall_point, in the frames of builds that store it.
+        if (hdf5::link_exists(f, "wall_velocity")) {
+            hdf5::read_dataset(f, "wall_velocity", H5T_NATIVE_DOUBLE, walls_, D,
+                               s.wall_velocity.data(), path_);
+            hdf5::read_dataset(f, "wall_force", H5T_NATIVE_DOUBLE, walls_, D, s.wall_force.data(),
+                               path_);
+        }
+    }
+    if (hdf5::link_exists(f, "body_displacement")) {
+        const std::vector<hsize_t> shape = hdf5::dataset_shape(f, "body_displacement", path_);
+        const auto bodies = static_cast<std::size_t>(shape.empty() ? 0 : shape[0]);
+        s.body_displacement.resize(bodies);
+        s.body_velocity.resize(bodies);
+        s.body_force.resize(bodies);
+        s.body_torque.resize(bodies);
+        hdf5::read_dataset(f, "body_displacement", H5T_NATIVE_DOUBLE, bodies, D,
+                           s.body_displacement.data(), path_);
+        hdf5::read_dataset(f, "body_velocity", H5T_NATIVE_DOUBLE, bodies, D, s.body_velocity.data(),
+                           path_);
+        hdf5::read_dataset(f, "body_force", H5T_NATIVE_DOUBLE, bodies, D, s.body_force.data(),
+                           path_);
+        hdf5::read_dataset(f, "body_torque", H5T_NATIVE_DOUBLE, bodies, D == 2 ? 1 : 3,
+                           s.body_torque.data(), path_);
+    }
+    if (hdf5::link_exists(f, "cell")) {
+        const Handle cell = hdf5::open_group(f, "cell", path_);
+        const hid_t c = cell.get();
+        const auto vector = [&](const char* name) {
+            const std::vector<double> v = hdf5::read_double_array_attribute(c, name, path_);
+            if (v.size() != D) {
+                bad_file(path_, std::string("cell attribute ") + name + " of frame " +
+                                    std::to_string(frame) + " must have " + std::to_string(D) +
+                                    " entries");
+            }
+            return Vec<D>(Eigen::Map<const Vec<D>>(v.data()));
+        };
+        s.cell.lower = vector("lower");
+        s.cell.upper = vector("upper");
+        s.cell.length_rate = vector("length_rate");
+        s.cell.measured_stress = vector("measured_stress");
+        const std::vector<std::int32_t> periodic =
+            hdf5::read_integer_array_attribute(c, "periodic", path_);
+        if (periodic.size() != D) {
+            bad_file(path_, "cell attribute periodic of frame " + std::to_string(frame) +
+                                " must have " + std::to_string(D) + " entries");
+        }
+        for (int a = 0; a < D; ++a) {
+            s.cell.periodic[a] = periodic[a] != 0;
+        }
+        s.cell.shear_rate = hdf5::read_double_attribute(c, "shear_rate", path_);
+        s.cell.shear_offset = hdf5::read_double_attribute(c, "shear_offset", path_);
+        s.cell.shear_wraps = hdf5::read_integer_attribute(c, "shear_wraps", path_);
     }
     return s;
 }
@@ -272,6 +327,62 @@ FrameContacts<D> RunReader::read_contacts(std::size_t frame) const {
         hdf5::read_dataset(c, "status", H5T_NATIVE_UINT8, m, 0, out.status.data(), path_);
     }
     return out;
+}
+
+MethodHistory RunReader::read_history(std::size_t frame) const {
+    const hdf5::QuietErrors quiet;
+    const Handle group = open_frame(frame);
+    MethodHistory history;
+    if (!hdf5::link_exists(group.get(), "history")) {
+        return history;
+    }
+    const Handle h = hdf5::open_group(group.get(), "history", path_);
+    const hid_t g = h.get();
+    history.method = hdf5::read_string_attribute(g, "method", path_);
+    const std::vector<hsize_t> shape = hdf5::dataset_shape(g, "key_i", path_);
+    if (shape.size() != 1) {
+        bad_file(path_, "history/key_i of frame " + std::to_string(frame) + " is not 1-D");
+    }
+    const auto m = static_cast<std::size_t>(shape[0]);
+    std::vector<std::uint32_t> i(m), j(m);
+    std::vector<std::int32_t> image(3 * m);
+    hdf5::read_dataset(g, "key_i", H5T_NATIVE_UINT32, m, 0, i.data(), path_);
+    hdf5::read_dataset(g, "key_j", H5T_NATIVE_UINT32, m, 0, j.data(), path_);
+    hdf5::read_dataset(g, "key_image", H5T_NATIVE_INT32, m, 3, image.data(), path_);
+    history.keys.resize(m);
+    for (std::size_t c = 0; c < m; ++c) {
+        history.keys[c].i = i[c];
+        history.keys[c].j = j[c];
+        for (std::size_t a = 0; a < 3; ++a) {
+            history.keys[c].image[a] = image[3 * c + a];
+        }
+    }
+    std::vector<std::string> names;
+    const auto per_link = [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+    };
+    hsize_t index = 0;
+    if (H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &index, per_link, &names) < 0) {
+        bad_file(path_, "cannot list the history of frame " + std::to_string(frame));
+    }
+    for (const std::string& name : names) {
+        if (name.rfind("key_", 0) == 0) {
+            continue;
+        }
+        const std::vector<hsize_t> dims = hdf5::dataset_shape(g, name.c_str(), path_);
+        if (dims.size() != 2) {
+            bad_file(path_, "history/" + name + " of frame " + std::to_string(frame) +
+                                " is not rows × columns");
+        }
+        HistoryArray& a = history.arrays.emplace_back();
+        a.name = name;
+        a.columns = static_cast<std::size_t>(dims[1]);
+        a.values.resize(static_cast<std::size_t>(dims[0] * dims[1]));
+        hdf5::read_dataset(g, name.c_str(), H5T_NATIVE_DOUBLE, static_cast<std::size_t>(dims[0]),
+                           a.columns, a.values.data(), path_);
+    }
+    return history;
 }
 
 std::vector<std::uint32_t> RunReader::read_grain_counts(std::size_t frame,

@@ -17,6 +17,7 @@
 #include "core/boundary.hpp"
 #include "core/frame_contacts.hpp"
 #include "core/hdf5_file.hpp"
+#include "core/method_history.hpp"
 #include "core/scene.hpp"
 #include "core/state.hpp"
 
@@ -42,6 +43,8 @@ class RunReader {
     // The --set overrides applied to the scene text, one per line (empty if none).
     const std::string& overrides() const { return overrides_; }
     const std::string& version() const { return version_; }
+    // The run file this run continued (root attribute `from`), empty if none.
+    const std::string& from() const { return from_; }
     const std::string& status() const {
         return status_;
     } // "running", "completed", "interrupted", "failed: …"
@@ -63,6 +66,8 @@ class RunReader {
     State<D> read_state(std::size_t frame) const;
     template <int D>
     FrameContacts<D> read_contacts(std::size_t frame) const;
+    // The method's history stored with the frame (core/method_history.hpp); empty if none.
+    MethodHistory read_history(std::size_t frame) const;
     // A per-grain counter of the frame (ed: "collisions"), n values in the scene's order; throws
     // RunFileError if the frame has none of that name.
     std::vector<std::uint32_t> read_grain_counts(std::size_t frame, const std::string& name) const;
@@ -89,6 +94,7 @@ class RunReader {
     std::string scene_text_;
     std::string overrides_;
     std::string version_;
+    std::string from_;
     std::string status_;
     std::uint64_t seed_ = 0;
     std::size_t grains_ = 0;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string_view>
+#include <utility>
 
 namespace grains {
 
@@ -98,15 +99,22 @@ void append_value(hid_t dataset, std::size_t row, double value, const std::files
 
 template <int D>
 void check_frame(const std::filesystem::path& file, std::size_t grains, std::size_t walls,
-                 const State<D>& s, const FrameContacts<D>& c) {
+                 std::size_t bodies, const State<D>& s, const FrameContacts<D>& c) {
     if (s.position.size() != grains || s.velocity.size() != grains ||
         s.angular_velocity.size() != grains || s.orientation.size() != grains ||
         s.image.size() != grains) {
         misuse(file, "state arrays must have one entry per grain (" + std::to_string(grains) + ")");
     }
-    if (s.wall_point.size() != walls) {
+    if (s.wall_point.size() != walls || s.wall_velocity.size() != walls ||
+        s.wall_force.size() != walls) {
         misuse(file,
-               "state.wall_point must have one entry per wall (" + std::to_string(walls) + ")");
+               "state.wall_point, wall_velocity and wall_force must have one entry per wall (" +
+                   std::to_string(walls) + ")");
+    }
+    if (s.body_displacement.size() != bodies || s.body_velocity.size() != bodies ||
+        s.body_force.size() != bodies || s.body_torque.size() != bodies) {
+        misuse(file, "state.body_* arrays must have one entry per rigid body (" +
+                         std::to_string(bodies) + ")");
     }
     if (!std::isfinite(s.time)) {
         misuse(file, "state.time must be finite");
@@ -118,9 +126,8 @@ void check_frame(const std::filesystem::path& file, std::size_t grains, std::siz
     if ((!c.gap.empty() && c.gap.size() != m) || (!c.status.empty() && c.status.size() != m)) {
         misuse(file, "contact arrays gap and status must be empty or have one entry a contact");
     }
-    const std::size_t bodies = grains + walls;
     for (std::size_t k = 0; k < m; ++k) {
-        if (c.i[k] >= grains || c.j[k] >= bodies) {
+        if (c.i[k] >= grains || c.j[k] >= grains + walls) {
             misuse(file, "contact " + std::to_string(k) + ": i must be a grain and j a body");
         }
     }
@@ -133,9 +140,12 @@ void check_frame(const std::filesystem::path& file, std::size_t grains, std::siz
 
 void check_grain_counts(const std::filesystem::path& file, std::size_t grains,
                         const FrameGrainCounts& counts) {
-    static constexpr std::array<std::string_view, 7> taken = {
-        "position", "velocity",   "angular_velocity", "orientation",
-        "image",    "wall_point", "contacts"};
+    static constexpr std::array<std::string_view, 15> taken = {
+        "position",      "velocity",   "angular_velocity",
+        "orientation",   "image",      "wall_point",
+        "wall_velocity", "wall_force", "body_displacement",
+        "body_velocity", "body_force", "body_torque",
+        "cell",          "contacts",   "history"};
     for (std::size_t k = 0; k < counts.size(); ++k) {
         const std::string& name = counts[k].name;
         const bool clash = std::find(taken.begin(), taken.end(), name) != taken.end();
@@ -154,14 +164,78 @@ void check_grain_counts(const std::filesystem::path& file, std::size_t grains,
     }
 }
 
+template <int D>
+void write_cell(hid_t frame, const Cell<D>& cell, const std::filesystem::path& file) {
+    Handle group = hdf5::create_group(frame, "cell", file);
+    const hid_t g = group.get();
+    std::array<std::int32_t, D> periodic{};
+    for (int a = 0; a < D; ++a) {
+        periodic[a] = cell.periodic[a] ? 1 : 0;
+    }
+    hdf5::write_attribute(g, "lower", std::span<const double>(cell.lower.data(), D), file);
+    hdf5::write_attribute(g, "upper", std::span<const double>(cell.upper.data(), D), file);
+    hdf5::write_attribute(g, "periodic", std::span<const std::int32_t>(periodic), file);
+    hdf5::write_attribute(g, "length_rate", std::span<const double>(cell.length_rate.data(), D),
+                          file);
+    hdf5::write_attribute(g, "shear_rate", cell.shear_rate, file);
+    hdf5::write_attribute(g, "shear_offset", cell.shear_offset, file);
+    hdf5::write_integer_attribute(g, "shear_wraps", cell.shear_wraps, file);
+    hdf5::write_attribute(g, "measured_stress",
+                          std::span<const double>(cell.measured_stress.data(), D), file);
+    check_status(group.close(), file, "close group cell");
+}
+
+void write_history(hid_t frame, const MethodHistory& history, hid_t dcpl,
+                   const std::filesystem::path& file) {
+    Handle group = hdf5::create_group(frame, "history", file);
+    const hid_t g = group.get();
+    hdf5::write_attribute(g, "method", history.method, file);
+    const std::size_t m = history.keys.size();
+    std::vector<std::uint32_t> i(m), j(m);
+    std::vector<std::int32_t> image(3 * m);
+    for (std::size_t c = 0; c < m; ++c) {
+        i[c] = history.keys[c].i;
+        j[c] = history.keys[c].j;
+        for (std::size_t a = 0; a < 3; ++a) {
+            image[3 * c + a] = history.keys[c].image[a];
+        }
+    }
+    hdf5::write_dataset(g, "key_i", H5T_NATIVE_UINT32, m, 0, i.data(), dcpl, file);
+    hdf5::write_dataset(g, "key_j", H5T_NATIVE_UINT32, m, 0, j.data(), dcpl, file);
+    hdf5::write_dataset(g, "key_image", H5T_NATIVE_INT32, m, 3, image.data(), dcpl, file);
+    for (const HistoryArray& a : history.arrays) {
+        if (a.name.empty() || a.name.find('/') != std::string::npos ||
+            a.name.rfind("key_", 0) == 0 || a.columns == 0 || a.values.size() % a.columns != 0) {
+            misuse(file, "history array '" + a.name +
+                             "': empty name, a '/', a key_ prefix or a "
+                             "size not a multiple of its columns");
+        }
+        hdf5::write_dataset(g, a.name.c_str(), H5T_NATIVE_DOUBLE, a.rows(), a.columns,
+                            a.values.data(), dcpl, file);
+    }
+    check_status(group.close(), file, "close group history");
+}
+
 } // namespace
+
+template <int D>
+void RunWriter<D>::set_origin(const std::string& from, std::size_t frame, double time) {
+    require_open("set_origin");
+    const hdf5::QuietErrors quiet;
+    hdf5::write_attribute(file_.get(), "from", from, path_);
+    hdf5::write_integer_attribute(file_.get(), "from_frame", static_cast<std::int64_t>(frame),
+                                  path_);
+    hdf5::write_attribute(file_.get(), "from_time", time, path_);
+    commit();
+}
 
 template <int D>
 RunWriter<D>::RunWriter(const std::filesystem::path& file, const Scene<D>& scene,
                         std::string_view method, std::vector<std::string> series_names,
                         RunWriterOptions options)
     : path_(file), options_(std::move(options)), grains_(scene.grain_count()),
-      walls_(scene.wall_count()), series_names_(std::move(series_names)) {
+      walls_(scene.wall_count()), bodies_(scene.rigid_body_count()),
+      series_names_(std::move(series_names)) {
     const hdf5::QuietErrors quiet;
     if (options_.series_chunk_rows == 0) {
         misuse(path_, "series_chunk_rows must be > 0");
@@ -420,10 +494,10 @@ void RunWriter<D>::append_profiles(double time, const Profiles<D>& p) {
 
 template <int D>
 void RunWriter<D>::write_frame(const State<D>& state, const FrameContacts<D>& contacts,
-                               const FrameGrainCounts& counts) {
+                               const FrameGrainCounts& counts, const MethodHistory& history) {
     require_open("write_frame");
     const hdf5::QuietErrors quiet;
-    check_frame<D>(path_, grains_, walls_, state, contacts);
+    check_frame<D>(path_, grains_, walls_, bodies_, state, contacts);
     check_grain_counts(path_, grains_, counts);
     const std::size_t n = grains_;
     const hid_t dcpl = frame_dataset_creation_.get();
@@ -456,9 +530,35 @@ void RunWriter<D>::write_frame(const State<D>& state, const FrameContacts<D>& co
                                 dcpl, path_);
         }
         hdf5::write_dataset(f, "image", H5T_NATIVE_INT32, n, D, state.image.data(), dcpl, path_);
-        if (walls_ > 0) {
-            hdf5::write_dataset(f, "wall_point", H5T_NATIVE_DOUBLE, walls_, D,
-                                state.wall_point.data(), dcpl, path_);
+        // The boundary's state: (walls × D) and (bodies × D) doubles, a body's torque (bodies × 1
+        // or 3).
+        const std::pair<const char*, const std::vector<Vec<D>>*> wall_arrays[] = {
+            {"wall_point", &state.wall_point},
+            {"wall_velocity", &state.wall_velocity},
+            {"wall_force", &state.wall_force}};
+        const std::pair<const char*, const std::vector<Vec<D>>*> body_arrays[] = {
+            {"body_displacement", &state.body_displacement},
+            {"body_velocity", &state.body_velocity},
+            {"body_force", &state.body_force}};
+        for (const auto& [array, values] : wall_arrays) {
+            if (walls_ > 0) {
+                hdf5::write_dataset(f, array, H5T_NATIVE_DOUBLE, walls_, D, values->data(), dcpl,
+                                    path_);
+            }
+        }
+        for (const auto& [array, values] : body_arrays) {
+            if (bodies_ > 0) {
+                hdf5::write_dataset(f, array, H5T_NATIVE_DOUBLE, bodies_, D, values->data(), dcpl,
+                                    path_);
+            }
+        }
+        if (bodies_ > 0) {
+            hdf5::write_dataset(f, "body_torque", H5T_NATIVE_DOUBLE, bodies_, D == 2 ? 1 : 3,
+                                state.body_torque.data(), dcpl, path_);
+        }
+        write_cell<D>(f, state.cell, path_);
+        if (!history.empty()) {
+            write_history(f, history, dcpl, path_);
         }
 
         for (const GrainCounts& g : counts) {

@@ -7,8 +7,10 @@
 //   /box         attributes lower, upper (D), periodic (D, int32)
 //   /series/     time and one dataset per series name, appended row by row     (rows)
 //   /frames/NNNNNN/  position, velocity, angular_velocity, orientation, image, wall_point,
-//                    the method's per-grain counters (ed: collisions),
-//                    contacts/{i, j, shift, normal, force, gap, status}
+//                    wall_velocity, wall_force, body_* (the boundary's state), cell/ (its
+//                    geometry and rates as attributes), the method's per-grain counters (ed:
+//                    collisions), contacts/{i, j, shift, normal, force, gap, status},
+//                    history/ (the method's, for continuing the run: core/method_history.hpp)
 //
 // and rewrites the XDMF sidecar RUN.xdmf (core/xdmf.hpp) beside RUN.h5 for ParaView.
 //
@@ -25,6 +27,7 @@
 #include "core/frame_grain_counts.hpp"
 #include "core/hdf5_commit_driver.hpp"
 #include "core/hdf5_file.hpp"
+#include "core/method_history.hpp"
 #include "core/profiles.hpp"
 #include "core/run_file_lock.hpp"
 #include "core/run_layout.hpp"
@@ -81,8 +84,12 @@ class RunWriter {
     // The frame of `state` (at state.time), its contacts and the method's per-grain counters
     // (each of n values, named neither like a dataset of the frame nor with a '/'), then commit,
     // then the sidecar.
+    // A non-empty history is stored as the frame's history group.
     void write_frame(const State<D>& state, const FrameContacts<D>& contacts,
-                     const FrameGrainCounts& counts = {});
+                     const FrameGrainCounts& counts = {}, const MethodHistory& history = {});
+
+    // The run continues another: root attributes from, from_frame, from_time.
+    void set_origin(const std::string& from, std::size_t frame, double time);
 
     // "completed", "interrupted" (stopped by a signal) or "failed: <message>"; commits, writes the
     // complete sidecar and closes.
@@ -104,6 +111,7 @@ class RunWriter {
     RunWriterOptions options_;
     std::size_t grains_ = 0;
     std::size_t walls_ = 0;
+    std::size_t bodies_ = 0;
     std::vector<std::string> series_names_;
 
     RunFileLock lock_; // before file_: released after the file is closed

@@ -130,6 +130,11 @@ struct Scene {
     EdSettings ed;
     MeasureSettings measure;
 
+    // Continuation (`from`, docs/scene-file.md): the run file to continue and its frame
+    // (−1: its last), the path resolved against the scene file's directory; empty: none.
+    std::string from;
+    std::int64_t from_frame = -1;
+
     // Provenance: the scene file's text (stored in every output file) and its name.
     std::string source_name;
     std::string source_text;

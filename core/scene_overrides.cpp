@@ -70,12 +70,16 @@ std::vector<PathStep> parse_path(const std::string& path, const std::string& ass
     return steps;
 }
 
+// A word or a file path (`hertz`, `run.h5`, `../runs/a.h5`, `/tmp/a.h5`): no TOML value starts
+// with a letter, '_', '.' or '/' but true, false, inf and nan.
 bool bare_word(const std::string& v) {
-    if (v.empty() || !(std::isalpha(static_cast<unsigned char>(v[0])) || v[0] == '_')) {
+    const auto start = static_cast<unsigned char>(v.empty() ? '\0' : v[0]);
+    if (v.empty() || !(std::isalpha(start) || start == '_' || start == '.' || start == '/')) {
         return false;
     }
     for (char c : v) {
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) {
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' ||
+              c == '/')) {
             return false;
         }
     }

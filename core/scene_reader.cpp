@@ -655,6 +655,16 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
         top.integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1));
     scene.gravity = top.vector<D>("gravity", Vec<D>::Zero());
     top.string("description", std::string());
+    const std::string from = top.string("from", std::string());
+    scene.from_frame = top.integer("from_frame", 0, std::numeric_limits<std::int32_t>::max(), -1);
+    if (!from.empty()) {
+        // Relative to the scene file's directory, as a scene and its runs usually sit together.
+        const std::filesystem::path p(from);
+        scene.from =
+            p.is_absolute() ? p.string() : (std::filesystem::path(path).parent_path() / p).string();
+    } else if (scene.from_frame >= 0) {
+        top.fail("from_frame", "needs `from`, the run file to continue");
+    }
 
     scene.law = read_law(sub_table(top, "law"), path, text, D);
     const toml::table* box_table = sub_table(top, "box");

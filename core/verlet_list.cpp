@@ -69,7 +69,18 @@ void VerletList<D>::rebuild(std::vector<Vec<D>>& position, State<D>& state) {
         [&scene](const WallCandidate& w) { return !scene.boundary_grain(w.grain); },
         state.cell.shear_wraps);
     network_.update(keys_);
+    index(state);
+    reference_ = position;
+    wall_reference_ = state.wall_point;
+    refresh(state);
+    offset_reference_ = offset;
+    wraps_reference_ = state.cell.shear_wraps;
+    ++rebuilds_;
+}
 
+template <int D>
+void VerletList<D>::index(const State<D>& state) {
+    const std::size_t n = state.size();
     const std::span<const ContactKey> keys = network_.keys();
     const std::size_t m = keys.size();
     first.assign(n + 1, 0);
@@ -100,12 +111,38 @@ void VerletList<D>::rebuild(std::vector<Vec<D>>& position, State<D>& state) {
                 ? shift_code<D>(contact_shift<D>(keys[k], state.image, state.cell.shear_wraps))
                 : shift_code<D>(ImageCount<D>::Zero());
     }
-    reference_ = position;
-    wall_reference_ = state.wall_point;
+}
+
+template <int D>
+void VerletList<D>::save(MethodHistory& history) const {
+    const std::span<const ContactKey> keys = network_.keys();
+    history.keys.assign(keys.begin(), keys.end());
+    history.put("list_reference", reference_);
+    history.put("list_wall_reference", wall_reference_);
+    history.put<Vec<D>>("list_offset_reference", std::span<const Vec<D>>(offset_reference_));
+    history.put_scalar<double>("list_wraps_reference", static_cast<double>(wraps_reference_));
+    history.put_scalar<double>("list_rebuilds", static_cast<double>(rebuilds_));
+}
+
+template <int D>
+void VerletList<D>::restore(const MethodHistory& history, const State<D>& state) {
+    const std::size_t n = state.size();
+    reference_ = history.get<Vec<D>>("list_reference", n);
+    wall_reference_ = history.get<Vec<D>>("list_wall_reference", scene_.walls.size());
+    const std::vector<Vec<D>> offsets =
+        history.get<Vec<D>>("list_offset_reference", static_cast<std::size_t>(shift_codes));
+    std::copy(offsets.begin(), offsets.end(), offset_reference_.begin());
+    wraps_reference_ = history.get_scalar<std::int64_t>("list_wraps_reference");
+    rebuilds_ = history.get_scalar<std::uint64_t>("list_rebuilds");
+    try {
+        network_.update(history.keys);
+    } catch (const std::invalid_argument& e) {
+        throw SceneError(std::string("the history's contact keys do not fit the scene: ") +
+                         e.what());
+    }
+    keys_.assign(history.keys.begin(), history.keys.end());
+    index(state);
     refresh(state);
-    offset_reference_ = offset;
-    wraps_reference_ = state.cell.shear_wraps;
-    ++rebuilds_;
 }
 
 template <int D>

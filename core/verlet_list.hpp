@@ -23,6 +23,7 @@
 // lists the grains it did so for in `velocity_changes`, for the method to apply to its own
 // velocity arrays.
 #include "core/contact_network.hpp"
+#include "core/method_history.hpp"
 #include "core/neighbour_search.hpp"
 #include "core/scene.hpp"
 
@@ -45,6 +46,18 @@ class VerletList {
     // Scene::boundary_grain), and boundary grains on walls, are left out: boundary bodies do not
     // interact with each other.
     void rebuild(std::vector<Vec<D>>& position, State<D>& state);
+
+    // A continued run's list (core/method_history.hpp). save() puts in `history` the keys of the
+    // list in their order and what stale() compares with: the positions and wall points of the
+    // last rebuild, its image offsets and Lees–Edwards wraps, and the rebuild count.
+    // restore() takes them back, with the state of the same instant: the indices follow from
+    // the keys with the state's image counters (unchanged since the last rebuild: positions are
+    // not wrapped between rebuilds) and its cell, as rebuild() made them, so the list holds the
+    // same candidates in the same order and every sum over them runs in the same order. The
+    // network starts with the keys as new contacts (open, zero force and history): the method
+    // sets its state. SceneError if the history does not fit the scene.
+    void save(MethodHistory& history) const;
+    void restore(const MethodHistory& history, const State<D>& state);
 
     // True when a grain moved by more than s/2 since the last rebuild (given the largest squared
     // displacement, and counting half the largest change of an image offset), or a wall did,
@@ -79,6 +92,7 @@ class VerletList {
 
   private:
     static ImageCount<D> shift_of_code(int code);
+    void index(const State<D>& state);
     bool walls_moved(const State<D>& state, double half_skin2) const;
 
     const Scene<D>& scene_;

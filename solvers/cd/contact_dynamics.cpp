@@ -148,6 +148,45 @@ void ContactDynamics<D>::start(State<D>& state) {
 }
 
 template <int D>
+void ContactDynamics<D>::history(const State<D>& state, MethodHistory& out) const {
+    (void)state;
+    out.clear();
+    out.method = name();
+    list_.save(out);
+    out.put("percussion", percussion_);
+    out.put("wall_shift", wall_shift_);
+    out.put_scalar<Vec<D>>("cell_stress", cell_stress_);
+    out.put_scalar("max_displacement2", max_displacement2_);
+    out.put_scalar<double>("step", static_cast<double>(step_));
+    out.put_scalar("timestep", dt_);
+    out.put_scalar<double>("unconverged_steps", static_cast<double>(unconverged_steps_));
+    out.put_scalar("worst_residual", worst_residual_);
+}
+
+template <int D>
+void ContactDynamics<D>::restore(State<D>& state, const MethodHistory& history) {
+    if (history.method != name()) {
+        throw SceneError("cd: the history to continue is " + history.method + "'s, not cd's");
+    }
+    list_.restore(history, state);
+    percussion_ = history.get<Vec<D>>("percussion", list_.size());
+    active_.assign(list_.size(), -1);
+    candidate_.clear();
+    wall_shift_ = history.get<double>("wall_shift", scene_.walls.size());
+    cell_stress_ = history.get_scalar<Vec<D>>("cell_stress");
+    max_displacement2_ = history.get_scalar<double>("max_displacement2");
+    step_ = history.get_scalar<std::uint64_t>("step");
+    const double dt = history.get_scalar<double>("timestep");
+    if (!(dt > 0.0)) {
+        throw SceneError("cd: the history's time step " + six_digits(dt) + " is not positive");
+    }
+    dt_ = dt;
+    cohesion_percussion_ = scene_.law.cohesion_force * dt_;
+    unconverged_steps_ = history.get_scalar<std::uint64_t>("unconverged_steps");
+    worst_residual_ = history.get_scalar<double>("worst_residual");
+}
+
+template <int D>
 void ContactDynamics<D>::rebuild(State<D>& state) {
     positions_ = state.position;
     list_.rebuild(positions_, state);

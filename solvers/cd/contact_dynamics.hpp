@@ -31,6 +31,11 @@
 // percussions over the last step divided by Δt. A step whose solver stops at max_iterations is
 // counted (series unconverged_steps, worst_residual) and reported at the end, or stops the run with
 // `[cd] fail_on_max_iterations = true`.
+// Continuation (Method::restore): the history holds the candidates of the Verlet list in their
+// order with the percussions of the last step (the warm start), the list's reference positions,
+// the normal displacement of load-controlled walls beyond their program, the cell's stress of the
+// last step, the step count and length, and the run's solver statistics; with the frame's state
+// that is everything a step reads, so the continued run takes the same steps bit for bit.
 #include "core/boundary_motion.hpp"
 #include "core/contact_components.hpp"
 #include "core/method.hpp"
@@ -52,6 +57,8 @@ class ContactDynamics final : public Method<D> {
     std::vector<std::string> ignored_inputs() const override { return ignored_; }
     std::vector<std::string> series_names() const override;
     void start(State<D>& state) override;
+    void history(const State<D>& state, MethodHistory& out) const override;
+    void restore(State<D>& state, const MethodHistory& history) override;
     void advance(State<D>& state, double until) override;
     void series_values(std::span<double> out) const override;
     void contacts(const State<D>& state, FrameContacts<D>& out) const override;

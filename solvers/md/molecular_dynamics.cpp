@@ -93,6 +93,117 @@ void MolecularDynamics<D>::start(State<D>& state) {
 }
 
 template <int D>
+void MolecularDynamics<D>::history(const State<D>& state, MethodHistory& out) const {
+    (void)state; // the frame's positions are the grains' (synchronise)
+    out.clear();
+    out.method = name();
+    list_.save(out);
+    const ContactNetwork<D>& network = list_.network();
+    const std::size_t m = network.size();
+    std::vector<double> status(m);
+    for (std::size_t c = 0; c < m; ++c) {
+        status[c] = static_cast<double>(network.status()[c]);
+    }
+    out.put<Vec<D>>("contact_force", network.force());
+    out.put<Vec<D>>("contact_spring", network.tangential_history());
+    out.put("contact_status", status);
+    out.put("contact_normal", contacts_.normal);
+    out.put("contact_torque_j", contacts_.torque_j);
+    if (model_.law == NormalLaw::hertz) {
+        out.put("contact_overlap", contacts_.overlap);
+    } else {
+        out.put("contact_dashpot_phase", contacts_.dashpot_phase);
+    }
+    const std::size_t n = grains_.body.size();
+    std::vector<Vec<D>> v(n), v_end(n);
+    std::vector<Spin<D>> w(n), w_end(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        v[i] = grains_.body[i].v;
+        v_end[i] = grains_.body[i].v_end;
+        w[i] = grains_.body[i].w;
+        w_end[i] = grains_.body[i].w_end;
+    }
+    out.put("grain_velocity_half", v);
+    out.put("grain_velocity_end", v_end);
+    out.put("grain_spin_half", w);
+    out.put("grain_spin_end", w_end);
+    out.put("grain_force", grains_.force);
+    out.put("grain_torque", grains_.torque);
+    out.put("grain_dissipated", grains_.dissipated);
+    out.put("grain_boundary_work", grains_.boundary_work);
+    out.put("grain_loaded_as_second", grains_.loaded_as_second);
+    out.put("wall_velocity_half", wall_v_);
+    out.put("body_velocity_half", body_v_);
+    out.put("body_velocity_end", body_v_end_);
+    out.put_scalar<double>("step", static_cast<double>(step_));
+    out.put_scalar("timestep", timestep_);
+    out.put_scalar("previous_half", previous_half_);
+    out.put_scalar("max_displacement2", max_displacement2_);
+}
+
+template <int D>
+void MolecularDynamics<D>::restore(State<D>& state, const MethodHistory& history) {
+    if (history.method != name()) {
+        throw SceneError("md: the history to continue is " + history.method + "'s, not md's");
+    }
+    state_ = &state;
+    const std::size_t n = state.size();
+    step_ = history.get_scalar<std::uint64_t>("step");
+    timestep_ = history.get_scalar<double>("timestep");
+    previous_half_ = history.get_scalar<double>("previous_half");
+    max_displacement2_ = history.get_scalar<double>("max_displacement2");
+    const std::vector<Vec<D>> v = history.get<Vec<D>>("grain_velocity_half", n);
+    const std::vector<Vec<D>> v_end = history.get<Vec<D>>("grain_velocity_end", n);
+    const std::vector<Spin<D>> w = history.get<Spin<D>>("grain_spin_half", n);
+    const std::vector<Spin<D>> w_end = history.get<Spin<D>>("grain_spin_end", n);
+    for (std::size_t i = 0; i < n; ++i) {
+        grains_.sphere[i].x = state.position[i];
+        grains_.body[i] = MdBody<D>{v[i], v_end[i], w[i], w_end[i]};
+    }
+    grains_.force = history.get<Vec<D>>("grain_force", n);
+    grains_.torque = history.get<Spin<D>>("grain_torque", n);
+    grains_.dissipated = history.get<double>("grain_dissipated", n);
+    grains_.boundary_work = history.get<double>("grain_boundary_work", n);
+    grains_.loaded_as_second = history.get<std::uint8_t>("grain_loaded_as_second", n);
+    // Every orientation was brought up to date at the frame's instant (synchronise).
+    grains_.orientation_step.assign(n, step_);
+    wall_v_ = history.get<Vec<D>>("wall_velocity_half", scene_.walls.size());
+    body_v_ = history.get<Vec<D>>("body_velocity_half", scene_.bodies.size());
+    body_v_end_ = history.get<Vec<D>>("body_velocity_end", scene_.bodies.size());
+
+    list_.restore(history, state);
+    ContactNetwork<D>& network = list_.network();
+    const std::size_t m = network.size();
+    const std::vector<Vec<D>> force = history.get<Vec<D>>("contact_force", m);
+    const std::vector<Vec<D>> spring = history.get<Vec<D>>("contact_spring", m);
+    const std::vector<std::uint8_t> status = history.get<std::uint8_t>("contact_status", m);
+    for (std::size_t c = 0; c < m; ++c) {
+        if (status[c] > 2) {
+            throw SceneError("md: contact " + std::to_string(c) + " of the history has status " +
+                             std::to_string(status[c]) + " (0, 1 or 2)");
+        }
+        network.force()[c] = force[c];
+        network.tangential_history()[c] = spring[c];
+        network.status()[c] = static_cast<ContactStatus>(status[c]);
+    }
+    contacts_.normal = history.get<Vec<D>>("contact_normal", m);
+    contacts_.torque_j = history.get<Spin<D>>("contact_torque_j", m);
+    if (model_.law == NormalLaw::hertz) {
+        contacts_.overlap = history.get<double>("contact_overlap", m);
+    } else {
+        contacts_.dashpot_phase = history.get<std::uint8_t>("contact_dashpot_phase", m);
+    }
+    set_contact_parameters(state);
+    wall_contacts_.clear();
+    const std::span<const ContactKey> keys = network.keys();
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+        if (keys[c].j >= n) {
+            wall_contacts_.push_back(static_cast<std::uint32_t>(c));
+        }
+    }
+}
+
+template <int D>
 void MolecularDynamics<D>::advance(State<D>& state, double until) {
     state_ = &state;
     const IntervalSteps steps = steps_over(until - state.time, model_.timestep);

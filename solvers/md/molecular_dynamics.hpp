@@ -37,6 +37,14 @@
 // same for any number of threads. On one thread (or below 2048 grains) the evaluation and the
 // update of a step run as one pass over the grains (fused_pass), with the same numbers.
 //
+// Continuation (Method::restore): the history holds what a step reads beyond the state — the
+// half-step and end-of-step velocities of grains, walls and bodies, each grain's own share of the
+// last evaluation's force and torque, the contacts of the Verlet list in their order with their
+// springs, forces, normals, torques, overlaps or dashpot phases and statuses, the list's
+// reference positions, the cumulated energies, the step count and the step's halves. Forces are
+// not evaluated again on restoring (an evaluation moves the springs): the continued run's next
+// update reads the stored ones, so it takes the same steps bit for bit.
+//
 // Failure: a non-finite force, or a grain that would move by more than its diameter in the next
 // step, stops the run (RunFailure naming the step, the time and the grain); the frames written
 // so far are kept.
@@ -58,6 +66,8 @@ class MolecularDynamics final : public Method<D> {
     std::vector<std::string> series_names() const override;
 
     void start(State<D>& state) override;
+    void history(const State<D>& state, MethodHistory& out) const override;
+    void restore(State<D>& state, const MethodHistory& history) override;
     void advance(State<D>& state, double until) override;
     void series_values(std::span<double> out) const override;
     void contacts(const State<D>& state, FrameContacts<D>& out) const override;

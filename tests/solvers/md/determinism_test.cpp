@@ -2,6 +2,7 @@
 // scenes above its parallel threshold (2048 grains, solvers/md/molecular_dynamics.cpp), in C++
 // and through the command line (validation/md/determinism/README.md).
 #include "tests/solvers/md/md_validation_support.hpp"
+#include "tests/support/same_bits.hpp"
 
 #include "core/run_reader.hpp"
 
@@ -29,19 +30,8 @@ class ThreadCount {
     int previous_;
 };
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-    return a.size() == b.size() &&
-           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
-
-template <int D>
-bool same_state(const State<D>& a, const State<D>& b) {
-    return a.time == b.time && same_bits(a.position, b.position) &&
-           same_bits(a.velocity, b.velocity) && same_bits(a.angular_velocity, b.angular_velocity) &&
-           same_bits(a.orientation, b.orientation) && same_bits(a.image, b.image) &&
-           same_bits(a.wall_point, b.wall_point);
-}
+using test::same_bits;
+using test::same_state;
 
 // 2197 polydisperse Hertz–Mindlin spheres (d in [0.8, 1.2]) on a lattice of spacing 1.22, with
 // random velocities and spins, friction and damping, periodic along x and y, a fixed floor and

@@ -1,0 +1,331 @@
+// A run continued from a frame of another (`from`, core/continuation.hpp) is the uninterrupted
+// run, bit for bit: md with friction (its tangential springs), in a sheared Lees–Edwards cell and
+// between walls under gravity, and cd (its warm start: the solver's iteration counts), with 1 and
+// 2 threads; and every bad `from` is a SceneError that names what is wrong.
+#include "core/errors.hpp"
+#include "core/run_loop.hpp"
+#include "core/run_reader.hpp"
+#include "core/scene_reader.hpp"
+#include "solvers/registry.hpp"
+#include "tests/support/same_bits.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <omp.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+using namespace grains;
+
+namespace {
+
+std::filesystem::path restart_dir() {
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("grains_restart_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+// 6 × 6 grains of diameters d … d + 0.05 on a square lattice of spacing 1 (slightly overlapping
+// for d = 1, so that contacts press and slide from the first step), with small velocities.
+std::string restart_grains(double y0, double d) {
+    std::ostringstream s;
+    s.precision(17);
+    for (int a = 0; a < 6; ++a) {
+        for (int b = 0; b < 6; ++b) {
+            const int k = 6 * a + b;
+            s << "[[grain]]\nposition = [" << 0.5 + b << ", " << y0 + a << "]\nvelocity = ["
+              << 0.1 * std::sin(1.7 * k) << ", " << 0.1 * std::cos(2.3 * k)
+              << "]\ndiameter = " << d + 0.01 * (k % 6) << "\ndensity = 1\n";
+        }
+    }
+    return s.str();
+}
+
+// md in a Lees–Edwards cell sheared at γ̇ = 0.5, frictional.
+std::string md_cell_scene() {
+    return R"(dimension = 2
+duration = 0.4
+output_interval = 0.04
+[law]
+kn = 1e4
+friction = 0.5
+restitution = 0.5
+[md]
+allow_initial_overlap = true
+[cell]
+lower = [0, 0]
+upper = [6, 6]
+shear_rate = 0.5
+initial_mean_flow = true
+)" + restart_grains(0.5, 1.0);
+}
+
+// Grains under gravity between a floor and a servo-controlled lid, periodic along x: pressed
+// (diameter 1) for md, falling into contact (0.95) for cd, whose solver converges slowly on a
+// pressed square lattice.
+std::string walls_scene(double diameter = 1.0) {
+    const std::string s = R"(dimension = 2
+duration = 0.2
+output_interval = 0.02
+gravity = [0, -9.81]
+[law]
+kn = 1e4
+friction = 0.4
+restitution = 0.3
+[md]
+allow_initial_overlap = true
+[cd]
+timestep = 2e-3
+tolerance = 1e-8
+initial_overlap = 0.1
+[box]
+lower = [0, -1]
+upper = [6, 8]
+periodic = [true, false]
+[[wall]]
+point = [0, 0]
+normal = [0, 1]
+[[wall]]
+point = [0, 6.4]
+normal = [0, -1]
+pressure = 2
+servo_gain = 50
+)";
+    return s + restart_grains(0.5, diameter);
+}
+
+Scene<2> scene_from_text(const std::string& text, const std::filesystem::path& file) {
+    return std::get<Scene<2>>(read_scene_text(text, file.string()));
+}
+
+RunSummary run_to(const Scene<2>& scene, const std::string& method,
+                  const std::filesystem::path& output) {
+    std::unique_ptr<Method<2>> m = make_method<2>(method, scene);
+    RunOptions options;
+    options.output = output;
+    const RunResult<2> result = run<2>(scene, *m, options);
+    REQUIRE_FALSE(result.summary.failed);
+    return result.summary;
+}
+
+using test::same_bits;
+using test::same_state;
+
+// Runs `text` 0 → T, then again from frame K of that run, and compares the continued run's
+// frames and series rows with the uninterrupted run's from frame K + 1 on, bit for bit.
+void check_continuation(const std::string& text, const std::string& method, std::size_t K,
+                        int threads, const std::string& name) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    const std::filesystem::path dir = restart_dir();
+    const std::filesystem::path full = dir / (name + "_full.h5");
+    const std::filesystem::path cont = dir / (name + "_cont.h5");
+    run_to(scene_from_text(text, dir / (name + ".toml")), method, full);
+    // Top-level keys go before the tables (after them they would belong to the last table); the
+    // path is relative to the scene file's directory.
+    const std::string continued = "from = \"" + full.filename().string() +
+                                  "\"\nfrom_frame = " + std::to_string(K) + "\n" + text;
+    run_to(scene_from_text(continued, dir / (name + "_cont.toml")), method, cont);
+    omp_set_num_threads(saved);
+
+    const RunReader a(full), b(cont);
+    REQUIRE(b.from() == full.string());
+    REQUIRE(a.frame_count() == 11);
+    REQUIRE(b.frame_count() == a.frame_count() - K - 1);
+    for (std::size_t f = 0; f < b.frame_count(); ++f) {
+        INFO(name << ": frame " << f << " of the continued run");
+        CHECK(same_state(a.read_state<2>(f + K + 1), b.read_state<2>(f)));
+        const FrameContacts<2> p = a.read_contacts<2>(f + K + 1), q = b.read_contacts<2>(f);
+        CHECK(same_bits(p.i, q.i));
+        CHECK(same_bits(p.force, q.force));
+    }
+    // The frames continued hold pressed contacts (springs, percussions): the history mattered.
+    std::size_t touching = 0;
+    for (std::size_t f = 0; f < b.frame_count(); ++f) {
+        touching += b.read_contacts<2>(f).size();
+    }
+    CHECK(touching > 10 * b.frame_count());
+    REQUIRE(b.series_length() == b.frame_count());
+    for (const std::string& series : a.series_names()) {
+        INFO(name << ": series " << series);
+        std::vector<double> x = a.read_series(series);
+        x.erase(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(K + 1));
+        CHECK(same_bits(x, b.read_series(series)));
+    }
+}
+
+} // namespace
+
+TEST_CASE("md continued from a frame of a sheared Lees–Edwards cell is the uninterrupted run",
+          "[solvers][restart]") {
+    const std::string text = md_cell_scene();
+    for (const int threads : {1, 2}) {
+        check_continuation(text, "md", 4, threads, "md_cell_" + std::to_string(threads));
+    }
+}
+
+TEST_CASE("md and cd continued between walls under gravity are the uninterrupted runs",
+          "[solvers][restart]") {
+    for (const std::string method : {"md", "cd"}) {
+        for (const int threads : {1, 2}) {
+            check_continuation(walls_scene(method == "md" ? 1.0 : 0.95), method, 3, threads,
+                               method + "_walls_" + std::to_string(threads));
+        }
+    }
+}
+
+namespace {
+
+// The SceneError message of running `text` (a scene file in the restart directory) with
+// `method`, or "" when it runs.
+std::string continuation_error(const std::string& text, const std::string& method,
+                               const std::filesystem::path& output = {}) {
+    const std::filesystem::path dir = restart_dir();
+    try {
+        const AnyScene any = read_scene_text(text, (dir / "bad.toml").string());
+        if (std::holds_alternative<Scene<3>>(any)) {
+            const Scene<3>& scene = std::get<Scene<3>>(any);
+            std::unique_ptr<Method<3>> m = make_method<3>(method, scene);
+            RunOptions options;
+            options.output = output;
+            run<3>(scene, *m, options);
+        } else {
+            const Scene<2>& scene = std::get<Scene<2>>(any);
+            std::unique_ptr<Method<2>> m = make_method<2>(method, scene);
+            RunOptions options;
+            options.output = output;
+            run<2>(scene, *m, options);
+        }
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+} // namespace
+
+TEST_CASE("a bad `from` is a SceneError naming the file, the frame and what differs",
+          "[solvers][restart]") {
+    const std::filesystem::path dir = restart_dir();
+    const std::filesystem::path source = dir / "source.h5";
+    const std::string text = walls_scene();
+    run_to(scene_from_text(text, dir / "source.toml"), "md", source);
+    const auto from = [&](const std::string& file, const std::string& more = "") {
+        return "from = \"" + file + "\"\n" + more + text;
+    };
+    using Catch::Matchers::Contains;
+
+    CHECK_THAT(continuation_error(from("missing.h5"), "md"), Contains("does not exist"));
+    CHECK_THAT(continuation_error(from("missing.h5"), "md"), Contains("missing.h5"));
+    {
+        std::ofstream(dir / "not_a_run.h5") << "not HDF5\n";
+        CHECK_THAT(continuation_error(from("not_a_run.h5"), "md"), Contains("not an HDF5 file"));
+    }
+    CHECK_THAT(continuation_error(from("source.h5", "from_frame = 11\n"), "md"),
+               Contains("from_frame = 11 is out of range: the file holds frames 0 to 10"));
+    // The last frame (the default) is at the duration: nothing is left to run.
+    CHECK_THAT(continuation_error(from("source.h5"), "md"),
+               Contains("frame 10: the frame's time 0.2 is not before duration"));
+    CHECK_THAT(continuation_error(from("source.h5", "from_frame = 2\n"), "cd"),
+               Contains("the history is md's, this run is cd's"));
+    CHECK_THAT(continuation_error(from("source.h5", "from_frame = 2\n"), "free"),
+               Contains("the history is md's, this run is free's"));
+    {
+        // A grain fewer: the counts named.
+        std::string fewer = from("source.h5", "from_frame = 2\n");
+        fewer.erase(fewer.rfind("[[grain]]"));
+        CHECK_THAT(continuation_error(fewer, "md"),
+                   Contains("frame 2: the file has 36 grains, the scene 35"));
+    }
+    {
+        CHECK_THAT(continuation_error("from = \"source.h5\"\ndimension = 3\nduration = 1\n"
+                                      "[[grain]]\nposition = [0, 0, 0]\ndiameter = 1\n"
+                                      "density = 1\n",
+                                      "free"),
+                   Contains("the file holds a 2D run, the scene is 3D"));
+    }
+    CHECK_THAT(continuation_error(from("source.h5", "from_frame = 2\n"), "md", source),
+               Contains("the output is the file being continued"));
+    CHECK_THAT(continuation_error("from_frame = 2\n" + text, "md"),
+               Contains("from_frame = 2: needs `from`"));
+}
+
+TEST_CASE("a continued run's file records its origin; --set from overrides a string",
+          "[solvers][restart]") {
+    const std::filesystem::path dir = restart_dir();
+    const std::filesystem::path source = dir / "origin_source.h5";
+    const std::string text = walls_scene();
+    run_to(scene_from_text(text, dir / "origin.toml"), "md", source);
+    const std::vector<std::string> overrides = {"from=origin_source.h5", "from_frame=7"};
+    const Scene<2> scene =
+        std::get<Scene<2>>(read_scene_text(text, (dir / "origin.toml").string(), overrides));
+    REQUIRE(scene.from == (dir / "origin_source.h5").string());
+    const std::filesystem::path output = dir / "origin_continued.h5";
+    run_to(scene, "md", output);
+    const RunReader reader(output);
+    CHECK(reader.from() == source.string());
+    CHECK(reader.frame_count() == 3);
+    CHECK(reader.frame_time(0) == output_instant(8, 0.2, 0.02));
+}
+
+TEST_CASE("cd's warm start is in its history: without its percussions the solver takes other "
+          "iterations",
+          "[solvers][restart]") {
+    // One thread: the case is about the history, not threads (cd's parallel components only
+    // cost time at this size).
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const std::filesystem::path dir = restart_dir();
+    const std::filesystem::path full = dir / "warm_full.h5";
+    const Scene<2> scene = scene_from_text(walls_scene(0.95), dir / "warm.toml");
+    run_to(scene, "cd", full);
+    const RunReader reader(full);
+    const std::size_t K = 5;
+    const std::vector<double> iterations = reader.read_series("solver_iterations");
+    const std::vector<double> x_next = [&] {
+        std::vector<double> x;
+        for (const Vec<2>& p : reader.read_state<2>(K + 1).position) {
+            x.push_back(p[0]);
+        }
+        return x;
+    }();
+    // One output interval from frame K through the method's own interface, as a run loop (or a
+    // later stage of a scene) would: with the stored history, and with its percussions zeroed.
+    const auto interval = [&](bool warm) {
+        State<2> state = reader.read_state<2>(K);
+        MethodHistory history = reader.read_history(K);
+        if (!warm) {
+            for (HistoryArray& a : history.arrays) {
+                if (a.name == "percussion") {
+                    std::fill(a.values.begin(), a.values.end(), 0.0);
+                }
+            }
+        }
+        std::unique_ptr<Method<2>> m = make_method<2>("cd", scene);
+        m->restore(state, history);
+        m->advance(state, output_instant(K + 1, scene.duration, scene.output_interval));
+        const std::vector<std::string> names = m->series_names();
+        std::vector<double> own(names.size());
+        m->series_values(own);
+        const auto k = static_cast<std::size_t>(
+            std::find(names.begin(), names.end(), "solver_iterations") - names.begin());
+        REQUIRE(k < names.size());
+        std::vector<double> x;
+        for (const Vec<2>& p : state.position) {
+            x.push_back(p[0]);
+        }
+        return std::make_pair(own[k], x);
+    };
+    const auto [warm_iterations, warm_x] = interval(true);
+    CHECK(warm_iterations == iterations[K + 1]);
+    CHECK(same_bits(warm_x, x_next));
+    const auto [cold_iterations, cold_x] = interval(false);
+    CHECK(cold_iterations != iterations[K + 1]);
+    CHECK_FALSE(same_bits(cold_x, x_next));
+    omp_set_num_threads(saved);
+}
