@@ -99,16 +99,18 @@ servo_gain = 50
     return s + restart_grains(0.5, diameter);
 }
 
-Scene<2> scene_from_text(const std::string& text, const std::filesystem::path& file) {
-    return std::get<Scene<2>>(read_scene_text(text, file.string()));
+template <int D = 2>
+Scene<D> scene_from_text(const std::string& text, const std::filesystem::path& file) {
+    return std::get<Scene<D>>(read_scene_text(text, file.string()));
 }
 
-RunSummary run_to(const Scene<2>& scene, const std::string& method,
+template <int D>
+RunSummary run_to(const Scene<D>& scene, const std::string& method,
                   const std::filesystem::path& output) {
-    std::unique_ptr<Method<2>> m = make_method<2>(method, scene);
+    std::unique_ptr<Method<D>> m = make_method<D>(method, scene);
     RunOptions options;
     options.output = output;
-    const RunResult<2> result = run<2>(scene, *m, options);
+    const RunResult<D> result = run<D>(scene, *m, options);
     REQUIRE_FALSE(result.summary.failed);
     return result.summary;
 }
@@ -118,6 +120,7 @@ using test::same_state;
 
 // Runs `text` 0 → T, then again from frame K of that run, and compares the continued run's
 // frames and series rows with the uninterrupted run's from frame K + 1 on, bit for bit.
+template <int D = 2>
 void check_continuation(const std::string& text, const std::string& method, std::size_t K,
                         int threads, const std::string& name) {
     const int saved = omp_get_max_threads();
@@ -125,12 +128,12 @@ void check_continuation(const std::string& text, const std::string& method, std:
     const std::filesystem::path dir = restart_dir();
     const std::filesystem::path full = dir / (name + "_full.h5");
     const std::filesystem::path cont = dir / (name + "_cont.h5");
-    run_to(scene_from_text(text, dir / (name + ".toml")), method, full);
+    run_to(scene_from_text<D>(text, dir / (name + ".toml")), method, full);
     // Top-level keys go before the tables (after them they would belong to the last table); the
     // path is relative to the scene file's directory.
     const std::string continued = "from = \"" + full.filename().string() +
                                   "\"\nfrom_frame = " + std::to_string(K) + "\n" + text;
-    run_to(scene_from_text(continued, dir / (name + "_cont.toml")), method, cont);
+    run_to(scene_from_text<D>(continued, dir / (name + "_cont.toml")), method, cont);
     omp_set_num_threads(saved);
 
     const RunReader a(full), b(cont);
@@ -139,15 +142,15 @@ void check_continuation(const std::string& text, const std::string& method, std:
     REQUIRE(b.frame_count() == a.frame_count() - K - 1);
     for (std::size_t f = 0; f < b.frame_count(); ++f) {
         INFO(name << ": frame " << f << " of the continued run");
-        CHECK(same_state(a.read_state<2>(f + K + 1), b.read_state<2>(f)));
-        const FrameContacts<2> p = a.read_contacts<2>(f + K + 1), q = b.read_contacts<2>(f);
+        CHECK(same_state(a.read_state<D>(f + K + 1), b.read_state<D>(f)));
+        const FrameContacts<D> p = a.read_contacts<D>(f + K + 1), q = b.read_contacts<D>(f);
         CHECK(same_bits(p.i, q.i));
         CHECK(same_bits(p.force, q.force));
     }
     // The frames continued hold pressed contacts (springs, percussions): the history mattered.
     std::size_t touching = 0;
     for (std::size_t f = 0; f < b.frame_count(); ++f) {
-        touching += b.read_contacts<2>(f).size();
+        touching += b.read_contacts<D>(f).size();
     }
     CHECK(touching > 10 * b.frame_count());
     REQUIRE(b.series_length() == b.frame_count());
@@ -167,6 +170,34 @@ TEST_CASE("md continued from a frame of a sheared Lees–Edwards cell is the uni
     for (const int threads : {1, 2}) {
         check_continuation(text, "md", 4, threads, "md_cell_" + std::to_string(threads));
     }
+}
+
+TEST_CASE("md continued from a frame of a sheared 3D cell of spinning spheres is the "
+          "uninterrupted run",
+          "[solvers][restart]") {
+    // 27 spheres of diameters 1.00 … 1.08 on a cubic lattice of spacing 1 in a cell of side 3.
+    std::ostringstream s;
+    s << R"(dimension = 3
+duration = 0.2
+output_interval = 0.02
+[law]
+kn = 1e4
+friction = 0.5
+restitution = 0.5
+[md]
+allow_initial_overlap = true
+[cell]
+lower = [0, 0, 0]
+upper = [3, 3, 3]
+shear_rate = 1
+initial_mean_flow = true
+)";
+    for (int k = 0; k < 27; ++k) {
+        s << "[[grain]]\nposition = [" << 0.5 + k % 3 << ", " << 0.5 + (k / 3) % 3 << ", "
+          << 0.5 + k / 9 << "]\nangular_velocity = [" << 0.1 * (k % 5)
+          << ", 0, 0.2]\ndiameter = " << 1.0 + 0.01 * (k % 9) << "\ndensity = 1\n";
+    }
+    check_continuation<3>(s.str(), "md", 4, 1, "md_cell_3d");
 }
 
 TEST_CASE("md and cd continued between walls under gravity are the uninterrupted runs",
