@@ -80,7 +80,7 @@ restitution = 0.3
 [md]
 allow_initial_overlap = true
 [cd]
-timestep = 2e-3
+timestep = 4e-3
 tolerance = 1e-8
 initial_overlap = 0.1
 [box]
@@ -97,6 +97,22 @@ pressure = 2
 servo_gain = 50
 )";
     return s + restart_grains(0.5, diameter);
+}
+
+// The pack of walls_scene() under a massive rough lid (a rigid body of 6 glued grains, pressed
+// down and dragged along x) instead of the servo wall.
+std::string body_scene(double diameter) {
+    std::string s = walls_scene(diameter);
+    const std::size_t lid = s.find("[[wall]]\npoint = [0, 6.4]");
+    s.erase(lid, s.find("[[grain]]") - lid);
+    s.insert(s.find("[[grain]]"), "[[body]]\ncontrol = [\"velocity\", \"force\"]\nvelocity = [0.5, "
+                                  "0]\nforce = [0, -5]\nmass = 5\n");
+    std::ostringstream grains;
+    for (int b = 0; b < 6; ++b) {
+        grains << "[[grain]]\nposition = [" << 0.5 + b << ", 6.55]\ndiameter = 1\ndensity = 1\n"
+               << "body = 0\n";
+    }
+    return s + grains.str();
 }
 
 template <int D = 2>
@@ -142,7 +158,10 @@ void check_continuation(const std::string& text, const std::string& method, std:
     REQUIRE(b.frame_count() == a.frame_count() - K - 1);
     for (std::size_t f = 0; f < b.frame_count(); ++f) {
         INFO(name << ": frame " << f << " of the continued run");
-        CHECK(same_state(a.read_state<D>(f + K + 1), b.read_state<D>(f)));
+        const State<D> x = a.read_state<D>(f + K + 1), y = b.read_state<D>(f);
+        CHECK(same_state(x, y));
+        CHECK(same_bits(x.body_displacement, y.body_displacement));
+        CHECK(same_bits(x.body_velocity, y.body_velocity));
         const FrameContacts<D> p = a.read_contacts<D>(f + K + 1), q = b.read_contacts<D>(f);
         CHECK(same_bits(p.i, q.i));
         CHECK(same_bits(p.force, q.force));
@@ -200,17 +219,39 @@ initial_mean_flow = true
     check_continuation<3>(s.str(), "md", 4, 1, "md_cell_3d");
 }
 
-TEST_CASE("md and cd continued between walls under gravity are the uninterrupted runs",
+TEST_CASE("md continued between walls under gravity is the uninterrupted run",
+          "[solvers][restart]") {
+    for (const int threads : {1, 2}) {
+        check_continuation(walls_scene(1.0), "md", 3, threads,
+                           "md_walls_" + std::to_string(threads));
+    }
+}
+
+TEST_CASE("cd continued between walls under gravity is the uninterrupted run",
+          "[solvers][restart]") {
+    for (const int threads : {1, 2}) {
+        check_continuation(walls_scene(0.95), "cd", 3, threads,
+                           "cd_walls_" + std::to_string(threads));
+    }
+}
+
+TEST_CASE("md and cd continued under a massive rigid lid are the uninterrupted runs",
           "[solvers][restart]") {
     for (const std::string method : {"md", "cd"}) {
-        for (const int threads : {1, 2}) {
-            check_continuation(walls_scene(method == "md" ? 1.0 : 0.95), method, 3, threads,
-                               method + "_walls_" + std::to_string(threads));
-        }
+        check_continuation(body_scene(method == "md" ? 1.0 : 0.95), method, 6, 1, method + "_body");
     }
 }
 
 namespace {
+
+template <int D>
+void run_without_checks(const Scene<D>& scene, const std::string& method,
+                        const std::filesystem::path& output) {
+    std::unique_ptr<Method<D>> m = make_method<D>(method, scene);
+    RunOptions options;
+    options.output = output;
+    run<D>(scene, *m, options);
+}
 
 // The SceneError message of running `text` (a scene file in the restart directory) with
 // `method`, or "" when it runs.
@@ -220,17 +261,9 @@ std::string continuation_error(const std::string& text, const std::string& metho
     try {
         const AnyScene any = read_scene_text(text, (dir / "bad.toml").string());
         if (std::holds_alternative<Scene<3>>(any)) {
-            const Scene<3>& scene = std::get<Scene<3>>(any);
-            std::unique_ptr<Method<3>> m = make_method<3>(method, scene);
-            RunOptions options;
-            options.output = output;
-            run<3>(scene, *m, options);
+            run_without_checks<3>(std::get<Scene<3>>(any), method, output);
         } else {
-            const Scene<2>& scene = std::get<Scene<2>>(any);
-            std::unique_ptr<Method<2>> m = make_method<2>(method, scene);
-            RunOptions options;
-            options.output = output;
-            run<2>(scene, *m, options);
+            run_without_checks<2>(std::get<Scene<2>>(any), method, output);
         }
     } catch (const SceneError& e) {
         return e.what();
