@@ -47,17 +47,17 @@ std::string restart_grains(double y0, double d) {
 }
 
 // md in a Lees–Edwards cell sheared at γ̇ = 0.5, frictional.
-std::string md_cell_scene() {
-    return R"(dimension = 2
-duration = 0.4
-output_interval = 0.04
-[law]
+// The frictional law of the sheared cells, pressed grains accepted.
+const std::string restart_cell_law = R"([law]
 kn = 1e4
 friction = 0.5
 restitution = 0.5
 [md]
 allow_initial_overlap = true
-[cell]
+)";
+
+std::string md_cell_scene() {
+    return "dimension = 2\nduration = 0.4\noutput_interval = 0.04\n" + restart_cell_law + R"([cell]
 lower = [0, 0]
 upper = [6, 6]
 shear_rate = 0.5
@@ -196,16 +196,8 @@ TEST_CASE("md continued from a frame of a sheared 3D cell of spinning spheres is
           "[solvers][restart]") {
     // 27 spheres of diameters 1.00 … 1.08 on a cubic lattice of spacing 1 in a cell of side 3.
     std::ostringstream s;
-    s << R"(dimension = 3
-duration = 0.2
-output_interval = 0.02
-[law]
-kn = 1e4
-friction = 0.5
-restitution = 0.5
-[md]
-allow_initial_overlap = true
-[cell]
+    s << "dimension = 3\nduration = 0.2\noutput_interval = 0.02\n"
+      << restart_cell_law << R"([cell]
 lower = [0, 0, 0]
 upper = [3, 3, 3]
 shear_rate = 1
@@ -244,15 +236,6 @@ TEST_CASE("md and cd continued under a massive rigid lid are the uninterrupted r
 
 namespace {
 
-template <int D>
-void run_without_checks(const Scene<D>& scene, const std::string& method,
-                        const std::filesystem::path& output) {
-    std::unique_ptr<Method<D>> m = make_method<D>(method, scene);
-    RunOptions options;
-    options.output = output;
-    run<D>(scene, *m, options);
-}
-
 // The SceneError message of running `text` (a scene file in the restart directory) with
 // `method`, or "" when it runs.
 std::string continuation_error(const std::string& text, const std::string& method,
@@ -261,9 +244,9 @@ std::string continuation_error(const std::string& text, const std::string& metho
     try {
         const AnyScene any = read_scene_text(text, (dir / "bad.toml").string());
         if (std::holds_alternative<Scene<3>>(any)) {
-            run_without_checks<3>(std::get<Scene<3>>(any), method, output);
+            run_to<3>(std::get<Scene<3>>(any), method, output);
         } else {
-            run_without_checks<2>(std::get<Scene<2>>(any), method, output);
+            run_to<2>(std::get<Scene<2>>(any), method, output);
         }
     } catch (const SceneError& e) {
         return e.what();
