@@ -210,3 +210,55 @@ TEST_CASE("the reader refuses newer layouts and wrong shapes", "[core][output]")
     CHECK(error_of([&] { RunReader run(file); }) ==
           "run file '" + file.string() + "': layout 2, this build reads layouts 1 to 1");
 }
+
+TEST_CASE("a frame's boundary, cell and method history read back bit for bit",
+          "[core][output][restart]") {
+    ScratchFolder folder("history");
+    const Scene<3> scene = run_scene<3>(4, 2, true);
+    State<3> s = run_state<3>(4, 2, 1);
+    s.wall_velocity[1] = Vec<3>(0.1, -0.2, 1.0 / 3.0);
+    s.wall_force[0] = Vec<3>(std::nextafter(1.0, 2.0), 0.0, -7.5);
+    s.cell.lower = Vec<3>(-0.1, 0.0, 0.2);
+    s.cell.upper = Vec<3>(10.0, 10.0 / 3.0, 9.0);
+    s.cell.periodic = {true, false, true};
+    s.cell.length_rate = Vec<3>(1e-3, 0.0, -2e-3);
+    s.cell.shear_rate = 0.7;
+    s.cell.shear_offset = -1.0 / 7.0;
+    s.cell.shear_wraps = -3;
+    s.cell.measured_stress = Vec<3>(1.5, 2.5, 0.1);
+    MethodHistory history;
+    history.method = "md";
+    history.keys = {{0, 1, {0, 1, 0}}, {1, 5, {0, 0, 0}}, {2, 3, {-1, 0, 1}}};
+    history.put("contact_spring",
+                std::vector<Vec<3>>{Vec<3>(0.1, 0.2, 0.3), Vec<3>::Zero(), Vec<3>(-1, 1e-300, 3)});
+    history.put_scalar<double>("step", 123456789012.0);
+    {
+        RunWriter<3> writer(folder / "run.h5", scene, "md", {});
+        writer.write_frame(s, FrameContacts<3>{}, {}, history);
+        writer.write_frame(s, FrameContacts<3>{});
+        writer.finish("completed");
+    }
+    const RunReader run(folder / "run.h5");
+    const State<3> r = run.read_state<3>(0);
+    CHECK(same_bytes(r.wall_velocity, s.wall_velocity));
+    CHECK(same_bytes(r.wall_force, s.wall_force));
+    CHECK(r.cell.lower == s.cell.lower);
+    CHECK(r.cell.upper == s.cell.upper);
+    CHECK(r.cell.periodic == s.cell.periodic);
+    CHECK(r.cell.length_rate == s.cell.length_rate);
+    CHECK(r.cell.shear_rate == s.cell.shear_rate);
+    CHECK(r.cell.shear_offset == s.cell.shear_offset);
+    CHECK(r.cell.shear_wraps == s.cell.shear_wraps);
+    CHECK(r.cell.measured_stress == s.cell.measured_stress);
+    const MethodHistory h = run.read_history(0);
+    CHECK(h.method == "md");
+    CHECK(h.keys == history.keys);
+    CHECK(same_bytes(h.get<Vec<3>>("contact_spring", 3), history.get<Vec<3>>("contact_spring", 3)));
+    CHECK(h.get_scalar<std::uint64_t>("step") == 123456789012u);
+    CHECK_THROWS_WITH(h.get<Vec<3>>("contact_spring", 4),
+                      "history array 'contact_spring' has 3 × 3 values, expected 4 × 3");
+    CHECK_THROWS_WITH(h.find("percussion"), "the md history has no array 'percussion'");
+    // A frame written without a history has none; its counters are not mistaken for one.
+    CHECK(run.read_history(1).empty());
+    CHECK(run.grain_count_names(0).empty());
+}
