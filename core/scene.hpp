@@ -104,6 +104,17 @@ struct GrainProperties {
     std::size_t size() const { return diameter.size(); }
 };
 
+// What one [[generate]] table of the scene file made (core/scene_generators.hpp): grains
+// first … first + count − 1, and for a random assembly or a lattice filling a region their
+// solid fraction in it (NaN otherwise); a rough wall's grains form rigid body `body`.
+struct GeneratedGrains {
+    std::string kind; // "random", "lattice", "rough_wall"
+    std::size_t first = 0;
+    std::size_t count = 0;
+    double solid_fraction = 0.0;
+    std::int32_t body = -1;
+};
+
 template <int D>
 struct Scene {
     static constexpr int dimension = D;
@@ -121,6 +132,7 @@ struct Scene {
     std::vector<Body<D>> bodies; // rigid bodies of glued grains (rough walls)
     Box<D> box;                  // the box, or the periodic cell at t = 0 ([cell] sets it)
     CellDrive<D> cell;           // how a [cell] is driven (defined: every axis periodic)
+    std::vector<GeneratedGrains> generated; // by the scene file's [[generate]] tables
 
     // Interaction and methods
     LawParameters law;

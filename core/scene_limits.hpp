@@ -16,6 +16,10 @@ inline constexpr int max_nesting_depth = 64;
 // a run above this is refused before it starts (an interval of 1e-300 would never finish).
 inline constexpr double max_output_frames = 1e7;
 
+// Grains a scene may hold once its [[generate]] tables have run: a generator asking for more
+// (a count, or a solid fraction of a large region) is refused before it draws them.
+inline constexpr double max_scene_grains = 1e7;
+
 // Above this many time steps `grains check` warns that the run may not finish.
 inline constexpr double steps_warning = 1e8;
 

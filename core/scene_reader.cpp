@@ -1,6 +1,7 @@
 #include "core/scene_reader.hpp"
 
 #include "core/errors.hpp"
+#include "core/scene_generators.hpp"
 #include "core/scene_limits.hpp"
 #include "core/scene_overrides.hpp"
 #include "core/toml_fields.hpp"
@@ -366,6 +367,51 @@ void read_schedule(TomlFields& f, VelocityProgram<D>& program) {
     }
 }
 
+} // namespace
+
+template <int D>
+Body<D> read_body_drive(TomlFields& f) {
+    Body<D> body;
+    body.control = read_controls<D>(f);
+    body.velocity.constant = f.vector<D>("velocity", Vec<D>::Zero());
+    body.force = f.vector<D>("force", Vec<D>::Zero());
+    read_schedule<D>(f, body.velocity);
+    if (f.has("velocity_schedule") && f.has("velocity")) {
+        f.fail("velocity_schedule", "replaces velocity: give one of them");
+    }
+    body.servo_gain = f.number("servo_gain", Range::non_negative(), 0.0);
+    body.mass = f.number("mass", Range::non_negative(), 0.0);
+    if (body.any_force_axis()) {
+        if ((body.servo_gain > 0.0) == (body.mass > 0.0)) {
+            f.fail(f.has("servo_gain") ? "servo_gain" : "control",
+                   "force axes need exactly one of servo_gain > 0 (the servo v = (F + "
+                   "F_grains)/g_p) and mass > 0 (M dv/dt = F + F_grains)");
+        }
+        if (body.velocity.scheduled()) {
+            f.fail("velocity_schedule", "needs every axis under velocity control");
+        }
+        for (int a = 0; a < D; ++a) {
+            if (body.control[a] == AxisControl::force && body.servo_gain > 0.0 &&
+                body.velocity.constant[a] != 0.0) {
+                f.fail("velocity", std::string("the servo sets the velocity of force axis ") +
+                                       axis_name(a) + ": it must be 0 there");
+            }
+        }
+    } else {
+        for (const char* key : {"force", "servo_gain", "mass"}) {
+            if (f.has(key)) {
+                f.fail(key, "applies to force axes: this body has none (control)");
+            }
+        }
+    }
+    return body;
+}
+
+template Body<2> read_body_drive<2>(TomlFields&);
+template Body<3> read_body_drive<3>(TomlFields&);
+
+namespace {
+
 template <int D>
 void read_bodies(Scene<D>& scene, const toml::array* bodies, const std::string& path,
                  std::string_view text) {
@@ -374,39 +420,7 @@ void read_bodies(Scene<D>& scene, const toml::array* bodies, const std::string& 
     }
     for (std::size_t b = 0; b < bodies->size(); ++b) {
         TomlFields f(*bodies->get(b)->as_table(), "[[body]] " + std::to_string(b), path, text);
-        Body<D> body;
-        body.control = read_controls<D>(f);
-        body.velocity.constant = f.vector<D>("velocity", Vec<D>::Zero());
-        body.force = f.vector<D>("force", Vec<D>::Zero());
-        read_schedule<D>(f, body.velocity);
-        if (f.has("velocity_schedule") && f.has("velocity")) {
-            f.fail("velocity_schedule", "replaces velocity: give one of them");
-        }
-        body.servo_gain = f.number("servo_gain", Range::non_negative(), 0.0);
-        body.mass = f.number("mass", Range::non_negative(), 0.0);
-        if (body.any_force_axis()) {
-            if ((body.servo_gain > 0.0) == (body.mass > 0.0)) {
-                f.fail(f.has("servo_gain") ? "servo_gain" : "control",
-                       "force axes need exactly one of servo_gain > 0 (the servo v = (F + "
-                       "F_grains)/g_p) and mass > 0 (M dv/dt = F + F_grains)");
-            }
-            if (body.velocity.scheduled()) {
-                f.fail("velocity_schedule", "needs every axis under velocity control");
-            }
-            for (int a = 0; a < D; ++a) {
-                if (body.control[a] == AxisControl::force && body.servo_gain > 0.0 &&
-                    body.velocity.constant[a] != 0.0) {
-                    f.fail("velocity", std::string("the servo sets the velocity of force axis ") +
-                                           axis_name(a) + ": it must be 0 there");
-                }
-            }
-        } else {
-            for (const char* key : {"force", "servo_gain", "mass"}) {
-                if (f.has(key)) {
-                    f.fail(key, "applies to force axes: this body has none (control)");
-                }
-            }
-        }
+        const Body<D> body = read_body_drive<D>(f);
         f.finish();
         scene.bodies.push_back(body);
     }
@@ -498,7 +512,9 @@ void read_grains(Scene<D>& scene, const toml::array* grains, const std::string& 
 template <int D>
 void check_bodies_have_grains(const Scene<D>& scene, const toml::array* tables,
                               const std::string& path) {
-    for (std::size_t b = 0; b < scene.bodies.size(); ++b) {
+    // The bodies of the [[body]] tables; the rough walls of [[generate]] follow them.
+    const std::size_t count = tables == nullptr ? 0 : tables->size();
+    for (std::size_t b = 0; b < count; ++b) {
         if (std::find(scene.grains.body.begin(), scene.grains.body.end(),
                       static_cast<std::int32_t>(b)) == scene.grains.body.end()) {
             throw SceneError(where(tables->get(b)->source(), path) + "[[body]] " +
@@ -672,6 +688,7 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
     const toml::array* body_tables = table_array(top, "body");
     read_bodies<D>(scene, body_tables, path, text);
     read_grains<D>(scene, table_array(top, "grain"), path, text);
+    read_generators<D>(scene, table_array(top, "generate"), path, text);
     check_bodies_have_grains<D>(scene, body_tables, path);
     check_periodic_lengths<D>(scene, box_table, path);
     read_methods<D>(scene, top, path, text);

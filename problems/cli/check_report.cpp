@@ -89,6 +89,21 @@ int report(const Scene<D>& scene, std::ostream& out) {
     } else {
         warnings.push_back("the scene has no grains");
     }
+    for (std::size_t k = 0; k < scene.generated.size(); ++k) {
+        const GeneratedGrains& made = scene.generated[k];
+        std::string what = made.kind + ": " + std::to_string(made.count) + " grains";
+        if (made.count > 0) {
+            what += " (" + std::to_string(made.first) + "–" +
+                    std::to_string(made.first + made.count - 1) + ")";
+        }
+        if (std::isfinite(made.solid_fraction)) {
+            what += ", solid fraction " + g(made.solid_fraction) + " of its region";
+        }
+        if (made.body >= 0) {
+            what += ", body " + std::to_string(made.body);
+        }
+        row(out, "generate " + std::to_string(k), what);
+    }
     row(out, "walls", std::to_string(scene.wall_count()));
     if (scene.box.defined) {
         std::string box;
