@@ -143,6 +143,21 @@ int lines(const std::string& s) {
 
 } // namespace
 
+TEST_CASE("grains check says what each generator made", "[problems][cli][generators]") {
+    const Outcome o = run_cli("check " + (std::filesystem::path(GRAINS_SOURCE_DIR) /
+                                          "problems/scenes/plane_shear_generated_2d.toml")
+                                             .string());
+    INFO(o.out << o.err);
+    REQUIRE(o.code == 0);
+    CHECK_THAT(o.out, Catch::Contains("grains                  1080"));
+    CHECK_THAT(o.out, Catch::Contains("rough_wall: 40 grains (0–39), body 0"));
+    CHECK_THAT(o.out, Catch::Contains("rough_wall: 40 grains (40–79), body 1"));
+    CHECK_THAT(o.out, Catch::Contains("random: 1000 grains (80–1079), solid fraction "));
+    // 1000 disks of mean E[d²] = 1 + 0.2²/3 in the 40 × 40 region: Φ = 0.497 to within the
+    // statistics of the draws (see tests/core/scene_generators_test.cpp).
+    CHECK(number_after(o.out, "solid fraction") == Approx(0.497).margin(0.015));
+}
+
 TEST_CASE("grains check prints ζ and τ_c of PHYSICS.md §1 for the DESIGN.md example",
           "[problems][cli]") {
     const Outcome o = run_cli("check " + design_example.string());
