@@ -173,4 +173,144 @@ class PlacementGrid {
     std::vector<double> diameter_;
 };
 
+// The part of a region where the centre of a new grain may still go, as sub-cells of side
+// below half the smallest exclusion radius: a sub-cell is closed once it lies entirely within
+// (d_i + d_min)/2 of a grain i (its 2^D corners do: a ball is convex), since no grain of the
+// diameters still to come (d ≥ d_min) can be centred there. Drawing a cell uniformly among
+// the open ones, then a point uniformly in it, is a uniform draw over the open part, which
+// holds all the room left: random sequential addition keeps its statistics while the tries
+// stop falling on covered ground, and the assembly knows when no room is left at all
+// (no open cell), the saturated state RSA tends to.
+template <int D>
+class OpenCells {
+  public:
+    // On `wrap` axes the region is a whole period. `margin`: cells within it of a face of a
+    // non-wrap axis are closed at once (no centre of a grain of diameter ≥ 2 margin goes there).
+    // More than `max_cells` cells: unusable, the caller draws over the whole region.
+    OpenCells(const Vec<D>& lower, const Vec<D>& upper, const std::array<bool, D>& wrap,
+              double width, double margin, double max_cells)
+        : lower_(lower), wrap_(wrap) {
+        double cells = 1.0;
+        for (int a = 0; a < D; ++a) {
+            const double k = std::max(1.0, std::ceil((upper[a] - lower[a]) / width));
+            cells *= k;
+            count_[a] = static_cast<std::int64_t>(std::min(k, max_cells + 1.0));
+            width_[a] = (upper[a] - lower[a]) / static_cast<double>(count_[a]);
+        }
+        if (!(cells <= max_cells)) {
+            return;
+        }
+        usable_ = true;
+        slot_.assign(static_cast<std::size_t>(cells), -1);
+        std::array<std::int64_t, D> i{};
+        for (std::size_t k = 0; k < slot_.size(); ++k) {
+            bool inside = true;
+            for (int a = 0; a < D; ++a) {
+                const double low = lower[a] + static_cast<double>(i[a]) * width_[a];
+                inside =
+                    inside &&
+                    (wrap_[a] || (low + width_[a] > lower[a] + margin && low < upper[a] - margin));
+            }
+            if (inside) {
+                slot_[k] = static_cast<std::int64_t>(open_.size());
+                open_.push_back(k);
+            }
+            for (int a = 0; a < D && ++i[a] == count_[a]; ++a) {
+                i[a] = 0;
+            }
+        }
+    }
+
+    bool usable() const { return usable_; }
+    std::size_t open() const { return open_.size(); }
+
+    // A point uniform over the open cells, from uniforms in [0, 1) (at least one cell open).
+    template <class Uniform>
+    Vec<D> draw(Uniform&& uniform) const {
+        const auto pick = static_cast<std::size_t>(uniform() * static_cast<double>(open_.size()));
+        std::size_t k = open_[std::min(pick, open_.size() - 1)];
+        Vec<D> x;
+        for (int a = 0; a < D; ++a) {
+            const auto i = static_cast<double>(k % static_cast<std::size_t>(count_[a]));
+            k /= static_cast<std::size_t>(count_[a]);
+            x[a] = lower_[a] + (i + uniform()) * width_[a];
+        }
+        return x;
+    }
+
+    // Closes the open cells lying entirely within `radius` of `centre` (any image on wrap axes).
+    void cover(const Vec<D>& centre, double radius) {
+        if (!usable_) {
+            return;
+        }
+        std::array<std::int64_t, D> from{}, to{};
+        for (int a = 0; a < D; ++a) {
+            from[a] =
+                static_cast<std::int64_t>(std::floor((centre[a] - radius - lower_[a]) / width_[a]));
+            to[a] =
+                static_cast<std::int64_t>(std::floor((centre[a] + radius - lower_[a]) / width_[a]));
+            if (!wrap_[a]) {
+                from[a] = std::max<std::int64_t>(from[a], 0);
+                to[a] = std::min<std::int64_t>(to[a], count_[a] - 1);
+            }
+            if (from[a] > to[a]) {
+                return;
+            }
+        }
+        std::array<std::int64_t, D> j = from;
+        while (true) {
+            close_if_covered(j, centre, radius);
+            int a = 0;
+            for (; a < D; ++a) {
+                if (++j[a] <= to[a]) {
+                    break;
+                }
+                j[a] = from[a];
+            }
+            if (a == D) {
+                return;
+            }
+        }
+    }
+
+  private:
+    // Cell j (unwrapped indices: its corners are where the centre's image sees them).
+    void close_if_covered(const std::array<std::int64_t, D>& j, const Vec<D>& centre,
+                          double radius) {
+        std::size_t k = 0;
+        for (int a = D - 1; a >= 0; --a) {
+            const std::int64_t i = ((j[a] % count_[a]) + count_[a]) % count_[a];
+            k = k * static_cast<std::size_t>(count_[a]) + static_cast<std::size_t>(i);
+        }
+        if (slot_[k] < 0) {
+            return;
+        }
+        for (int corner = 0; corner < (1 << D); ++corner) {
+            double r2 = 0.0;
+            for (int a = 0; a < D; ++a) {
+                const double edge = static_cast<double>(j[a] + ((corner >> a) & 1));
+                const double dx = lower_[a] + edge * width_[a] - centre[a];
+                r2 += dx * dx;
+            }
+            if (!(r2 < radius * radius)) {
+                return;
+            }
+        }
+        // Swap-remove k from the open list.
+        const std::size_t last = open_.back();
+        open_[static_cast<std::size_t>(slot_[k])] = last;
+        slot_[last] = slot_[k];
+        open_.pop_back();
+        slot_[k] = -1;
+    }
+
+    Vec<D> lower_;
+    std::array<bool, D> wrap_;
+    std::array<std::int64_t, D> count_{};
+    Vec<D> width_ = Vec<D>::Zero();
+    bool usable_ = false;
+    std::vector<std::int64_t> slot_; // (cells) position in open_, or −1: closed
+    std::vector<std::size_t> open_;
+};
+
 } // namespace grains

@@ -352,6 +352,17 @@ GeneratedGrains random_assembly(Scene<D>& scene, TomlFields& f, SceneRandom& ran
 
     PlacementGrid<D> grid =
         grid_of(scene, region.lower, region.upper, law.largest(), diameters.size());
+    // The room left, in cells of side d_min/(2√D) (diagonal d_min/2, below every exclusion
+    // radius (d_i + d_min)/2), about 13 a grain in 2D and 56 in 3D at RSA's fractions; beyond
+    // 64 a grain or 3·10⁷ in all, tries are drawn over the whole region instead.
+    const double d_min = law.smallest();
+    OpenCells<D> room(region.lower, region.upper, region.wrap, d_min / (2.0 * std::sqrt(double(D))),
+                      0.5 * d_min,
+                      std::min(3e7, 64.0 * static_cast<double>(diameters.size()) + 4096.0));
+    for (std::size_t i = 0; i < scene.grain_count(); ++i) {
+        room.cover(scene.initial.position[i], 0.5 * (scene.grains.diameter[i] + d_min));
+    }
+    const auto uniform = [&random] { return random.uniform(); };
     const std::size_t first = scene.grain_count();
     double placed = 0.0;
     for (std::size_t k = 0; k < diameters.size(); ++k) {
@@ -359,26 +370,42 @@ GeneratedGrains random_assembly(Scene<D>& scene, TomlFields& f, SceneRandom& ran
         Vec<D> x;
         bool free = false;
         for (std::int64_t t = 0; t < attempts && !free; ++t) {
-            for (int a = 0; a < D; ++a) {
-                const double lo = region.wrap[a] ? region.lower[a] : region.lower[a] + 0.5 * d;
-                const double span = region.wrap[a] ? region.upper[a] - region.lower[a]
-                                                   : region.upper[a] - region.lower[a] - d;
-                x[a] = lo + random.uniform() * span;
+            if (room.usable() && room.open() == 0) {
+                break; // saturated: no room left for any grain of the law
             }
-            free = !grid.overlaps(x, d, 0.0);
+            bool inside = true;
+            if (room.usable()) {
+                x = room.draw(uniform);
+                for (int a = 0; a < D; ++a) {
+                    inside = inside && (region.wrap[a] || (x[a] >= region.lower[a] + 0.5 * d &&
+                                                           x[a] <= region.upper[a] - 0.5 * d));
+                }
+            } else {
+                for (int a = 0; a < D; ++a) {
+                    const double lo = region.wrap[a] ? region.lower[a] : region.lower[a] + 0.5 * d;
+                    const double span = region.wrap[a] ? region.upper[a] - region.lower[a]
+                                                       : region.upper[a] - region.lower[a] - d;
+                    x[a] = lo + random.uniform() * span;
+                }
+            }
+            free = inside && !grid.overlaps(x, d, 0.0);
         }
         if (!free) {
             std::ostringstream why;
             why << "random sequential addition placed " << k << " of " << diameters.size()
                 << " grains (solid fraction " << placed / volume << " of the region, target "
-                << solid / volume << ") before a grain found no room in max_attempts = " << attempts
-                << " tries. RSA saturates (equal grains jam near 0.547 in 2D, 0.38 in 3D): "
+                << solid / volume << ") before a grain found no room ("
+                << (room.usable() && room.open() == 0
+                        ? "none left"
+                        : "max_attempts = " + std::to_string(attempts) + " tries")
+                << "). RSA saturates (equal grains jam near 0.547 in 2D, 0.38 in 3D): "
                    "generate a dilute gas and compress it with a stress-controlled [cell] "
                    "(docs/theory/boundaries.md, \"Periodic cell\")";
             f.fail(size_key, why.str());
         }
         wrap_into_box(scene.box, x);
         grid.insert(x, d);
+        room.cover(x, 0.5 * (d + d_min));
         placed += grain_volume<D>(d);
         add_grain<D>(scene, x, Vec<D>::Zero(), d, density);
     }

@@ -151,6 +151,26 @@ density = 2.0
     CHECK(worst_overlap(cube) <= 0.0);
 }
 
+TEST_CASE("generators: random sequential addition comes close to its saturation", "[generators]") {
+    // Equal disks jam at Φ ≈ 0.547 (Feder 1980; Hinrichsen, Feder & Jøssang 1986): 0.535 is
+    // within the last 2 % of it, where plain uniform tries would take ~10⁵ each.
+    const Scene<2> s = generated_scene<2>(R"(dimension = 2
+duration = 1.0
+[box]
+lower = [0.0, 0.0]
+upper = [20.0, 20.0]
+periodic = [true, true]
+[[generate]]
+kind = "random"
+solid_fraction = 0.535
+diameter = 1.0
+spread = 0.0
+density = 1.0
+)");
+    CHECK(s.grain_count() == 272);
+    CHECK(worst_overlap(s) <= 0.0);
+}
+
 TEST_CASE("generators: diameters follow their law", "[generators]") {
     // 400 draws uniform in [0.4, 0.6]: standard deviation 0.2/√12 = 0.058, so the mean is
     // within 4 standard errors 4 · 0.058/√400 = 0.0115 of d (a failure rate of 6e-5 over seeds).
