@@ -245,17 +245,17 @@ class OpenCells {
         }
         std::array<std::int64_t, D> from{}, to{};
         for (int a = 0; a < D; ++a) {
-            from[a] =
-                static_cast<std::int64_t>(std::floor((centre[a] - radius - lower_[a]) / width_[a]));
-            to[a] =
-                static_cast<std::int64_t>(std::floor((centre[a] + radius - lower_[a]) / width_[a]));
-            if (!wrap_[a]) {
-                from[a] = std::max<std::int64_t>(from[a], 0);
-                to[a] = std::min<std::int64_t>(to[a], count_[a] - 1);
-            }
-            if (from[a] > to[a]) {
+            // Clamped as doubles: a grain far outside the region must not overflow the index.
+            const double n = static_cast<double>(count_[a]);
+            double low = std::floor((centre[a] - radius - lower_[a]) / width_[a]);
+            double high = std::floor((centre[a] + radius - lower_[a]) / width_[a]);
+            low = std::clamp(low, wrap_[a] ? -2.0 * n : 0.0, 2.0 * n);
+            high = std::clamp(high, -2.0 * n, wrap_[a] ? 2.0 * n : n - 1.0);
+            if (!(low <= high)) {
                 return;
             }
+            from[a] = static_cast<std::int64_t>(low);
+            to[a] = static_cast<std::int64_t>(high);
         }
         std::array<std::int64_t, D> j = from;
         while (true) {

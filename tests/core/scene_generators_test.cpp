@@ -52,11 +52,12 @@ density = 1.0
 )" + generate;
 }
 
-// A 3D scene in the box [0, upper] with these periodic axes, then `generate`.
-std::string box_3d(const std::string& upper, const std::string& periodic,
-                   const std::string& generate) {
-    return "dimension = 3\nduration = 1.0\n[box]\nlower = [0.0, 0.0, 0.0]\nupper = " + upper +
-           "\nperiodic = " + periodic + "\n[[generate]]\n" + generate;
+// A scene in the box [0, upper] with these periodic axes, then `rest`.
+std::string boxed_scene(int dimension, const std::string& upper, const std::string& periodic,
+                        const std::string& rest) {
+    return "dimension = " + std::to_string(dimension) + "\nduration = 1.0\n[box]\nlower = " +
+           (dimension == 2 ? "[0.0, 0.0]" : "[0.0, 0.0, 0.0]") + "\nupper = " + upper +
+           "\nperiodic = " + periodic + "\n" + rest;
 }
 
 const std::string gas_120 = R"(
@@ -140,7 +141,8 @@ density = 1.0
     }
     CHECK(near_seam);
 
-    const Scene<3> cube = generated_scene<3>(box_3d("[6.0, 6.0, 6.0]", "[true, true, true]", R"(
+    const Scene<3> cube =
+        generated_scene<3>(boxed_scene(3, "[6.0, 6.0, 6.0]", "[true, true, true]", R"([[generate]]
 kind = "random"
 count = 150
 diameters = [0.8, 1.2]
@@ -154,19 +156,14 @@ density = 2.0
 TEST_CASE("generators: random sequential addition comes close to its saturation", "[generators]") {
     // Equal disks jam at Φ ≈ 0.547 (Feder 1980; Hinrichsen, Feder & Jøssang 1986): 0.535 is
     // within the last 2 % of it, where plain uniform tries would take ~10⁵ each.
-    const Scene<2> s = generated_scene<2>(R"(dimension = 2
-duration = 1.0
-[box]
-lower = [0.0, 0.0]
-upper = [20.0, 20.0]
-periodic = [true, true]
-[[generate]]
+    const Scene<2> s =
+        generated_scene<2>(boxed_scene(2, "[20.0, 20.0]", "[true, true]", R"([[generate]]
 kind = "random"
 solid_fraction = 0.535
 diameter = 1.0
 spread = 0.0
 density = 1.0
-)");
+)"));
     CHECK(s.grain_count() == 272);
     CHECK(worst_overlap(s) <= 0.0);
 }
@@ -307,13 +304,8 @@ density = 1.0
 }
 
 TEST_CASE("generators: a rough wall is a body of glued grains with its drive", "[generators]") {
-    const Scene<2> s = generated_scene<2>(R"(dimension = 2
-duration = 1.0
-[box]
-lower = [0.0, 0.0]
-upper = [10.0, 10.0]
-periodic = [true, false]
-[[body]]
+    const Scene<2> s =
+        generated_scene<2>(boxed_scene(2, "[10.0, 10.0]", "[true, false]", R"([[body]]
 [[grain]]
 position = [5.0, 5.0]
 diameter = 1.0
@@ -330,7 +322,7 @@ control = ["velocity", "force"]
 velocity = [0.5, 0.0]
 force = [0.0, -10.0]
 servo_gain = 3.0
-)");
+)"));
     // round(10 / 1.1) = 9 grains, 10/9 apart.
     REQUIRE(s.grain_count() == 10);
     REQUIRE(s.rigid_body_count() == 2);
@@ -348,7 +340,8 @@ servo_gain = 3.0
     CHECK(wall.servo_gain == 3.0);
     CHECK(s.generated[0].body == 1);
 
-    const Scene<3> layer = generated_scene<3>(box_3d("[5.0, 8.0, 4.0]", "[true, false, true]", R"(
+    const Scene<3> layer =
+        generated_scene<3>(boxed_scene(3, "[5.0, 8.0, 4.0]", "[true, false, true]", R"([[generate]]
 kind = "rough_wall"
 height = 0.5
 diameter = 1.0
