@@ -94,7 +94,8 @@ double worst_overlap(const Scene<D>& s) {
 
 } // namespace
 
-TEST_CASE("generators: the same seed gives the same grains, another seed others", "[generators]") {
+TEST_CASE("generators: the same seed gives the same grains, another seed others",
+          "[core][generators]") {
     const std::string lattice = R"(
 [[generate]]
 kind = "lattice"
@@ -122,7 +123,7 @@ upper = [20.0, 4.0]
 }
 
 TEST_CASE("generators: a random assembly overlaps nothing, across periodic images and walls",
-          "[generators]") {
+          "[core][generators]") {
     const Scene<2> s = generated_scene<2>(channel_2d(R"(
 [[generate]]
 kind = "random"
@@ -153,7 +154,8 @@ density = 2.0
     CHECK(worst_overlap(cube) <= 0.0);
 }
 
-TEST_CASE("generators: random sequential addition comes close to its saturation", "[generators]") {
+TEST_CASE("generators: random sequential addition comes close to its saturation",
+          "[core][generators]") {
     // Equal disks jam at Φ ≈ 0.547 (Feder 1980; Hinrichsen, Feder & Jøssang 1986): 0.535 is
     // within the last 2 % of it, where plain uniform tries would take ~10⁵ each.
     const Scene<2> s =
@@ -168,7 +170,7 @@ density = 1.0
     CHECK(worst_overlap(s) <= 0.0);
 }
 
-TEST_CASE("generators: diameters follow their law", "[generators]") {
+TEST_CASE("generators: diameters follow their law", "[core][generators]") {
     // 400 draws uniform in [0.4, 0.6]: standard deviation 0.2/√12 = 0.058, so the mean is
     // within 4 standard errors 4 · 0.058/√400 = 0.0115 of d (a failure rate of 6e-5 over seeds).
     const Scene<2> s = generated_scene<2>(channel_2d(R"(
@@ -207,7 +209,7 @@ density = 1.0
     CHECK(std::abs(large / 400.0 - 0.25) < 4 * std::sqrt(0.25 * 0.75 / 400));
 }
 
-TEST_CASE("generators: a solid fraction is reached to one grain", "[generators]") {
+TEST_CASE("generators: a solid fraction is reached to one grain", "[core][generators]") {
     const Scene<2> s = generated_scene<2>(channel_2d(R"(
 [[generate]]
 kind = "random"
@@ -241,7 +243,7 @@ temperature = 0.5
     CHECK(twice_energy / (2.0 * n) == Approx(0.5).epsilon(1e-12));
 }
 
-TEST_CASE("generators: lattice sites", "[generators]") {
+TEST_CASE("generators: lattice sites", "[core][generators]") {
     const Scene<2> square = generated_scene<2>(R"(dimension = 2
 duration = 1.0
 [[generate]]
@@ -303,7 +305,8 @@ density = 1.0
     CHECK(find_initial_overlaps(fcc).count == 0);
 }
 
-TEST_CASE("generators: a rough wall is a body of glued grains with its drive", "[generators]") {
+TEST_CASE("generators: a rough wall is a body of glued grains with its drive",
+          "[core][generators]") {
     const Scene<2> s =
         generated_scene<2>(boxed_scene(2, "[10.0, 10.0]", "[true, false]", R"([[body]]
 [[grain]]
@@ -352,7 +355,7 @@ density = 1.0
     CHECK(find_initial_overlaps(layer, 1, 0.0).count == 0);
 }
 
-TEST_CASE("generators: the example plane-shear scene", "[generators]") {
+TEST_CASE("generators: the example plane-shear scene", "[core][generators]") {
     const auto any = read_scene_file(std::filesystem::path(GRAINS_SOURCE_DIR) /
                                      "problems/scenes/plane_shear_generated_2d.toml");
     const Scene<2>& s = std::get<Scene<2>>(any);
@@ -368,7 +371,7 @@ TEST_CASE("generators: the example plane-shear scene", "[generators]") {
     CHECK(find_initial_overlaps(s).count == 0);
 }
 
-TEST_CASE("generators: bad inputs name their key", "[generators]") {
+TEST_CASE("generators: bad inputs name their key", "[core][generators]") {
     const auto error_with = [](const std::string& keys) {
         return generator_error(channel_2d("[[generate]]\n" + keys));
     };
