@@ -4,6 +4,7 @@
 // errors of bad inputs.
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
+#include "core/scene_generators.hpp"
 #include "core/scene_reader.hpp"
 
 #include <catch2/catch.hpp>
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -120,6 +122,19 @@ upper = [20.0, 4.0]
     }
     // Only the explicit grain is where it was.
     CHECK(same_as_other_seed == 1);
+}
+
+TEST_CASE("generators: the random stream is the documented one", "[core][generators]") {
+    // std::mt19937_64's 10000th output is fixed by the C++ standard ([rand.predef]); the
+    // scene's stream seeds it with splitmix64(splitmix64(seed) xor k) and keeps 53 bits a draw
+    // (docs/scene-file.md): these are its first two draws for seed 1, generator 0, on every
+    // machine.
+    std::mt19937_64 standard;
+    standard.discard(9999);
+    CHECK(standard() == 9981545732273789042ULL);
+    SceneRandom random(1, 0);
+    CHECK(random.uniform() == 0x1.c41664bccfccap-2);
+    CHECK(random.uniform() == 0x1.5048b06e200cap-2);
 }
 
 TEST_CASE("generators: a random assembly overlaps nothing, across periodic images and walls",
