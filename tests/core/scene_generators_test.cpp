@@ -298,6 +298,20 @@ density = 1.0
     CHECK(hex.initial.position[1] == Vec<2>(1.25, 0.5 * h));
     CHECK(hex.generated[0].solid_fraction == Approx(16 * grain_volume<2>(1.0) / (16 * h)));
 
+    const Scene<3> cubic = generated_scene<3>(R"(dimension = 3
+duration = 1.0
+[[generate]]
+kind = "lattice"
+lattice = "cubic"
+counts = [2, 3, 4]
+origin = [0.5, 0.5, 0.5]
+diameter = 1.0
+density = 1.0
+)");
+    REQUIRE(cubic.grain_count() == 24);
+    CHECK(cubic.initial.position[23] == Vec<3>(1.5, 2.5, 3.5));
+    CHECK(cubic.initial.position[5] == Vec<3>(1.5, 2.5, 0.5));
+
     // fcc: 2 × 2 × 2 conventional cells of side a√2, 4 sites each.
     const Scene<3> fcc = generated_scene<3>(R"(dimension = 3
 duration = 1.0
@@ -420,6 +434,12 @@ TEST_CASE("generators: bad inputs name their key", "[core][generators]") {
     CHECK_THAT(m, Catch::Contains("height = 8.0: puts a grain of the wall on a grain"));
     m = error_with("kind = \"lattice\"\nlattice = \"fcc\"\ndiameter = 1.0\ndensity = 1.0\n");
     CHECK_THAT(m, Catch::Contains("lattice = \"fcc\""));
+    m = error_with("kind = \"lattice\"\nlattice = \"square\"\ndiameter = 1.0\ndensity = 1.0\n"
+                   "perturbation = 0.1\n");
+    CHECK_THAT(m, Catch::Contains("perturbation = 0.1: must be at most"));
+    m = error_with("kind = \"lattice\"\nlattice = \"square\"\ndiameter = 1.0\ndensity = 1.0\n"
+                   "spacing = 0.9\n");
+    CHECK_THAT(m, Catch::Contains("spacing = 0.9: must be at least the diameter"));
     m = generator_error("dimension = 2\nduration = 1.0\n[[generate]]\nkind = \"rough_wall\"\n"
                         "height = 0.0\ndiameter = 1.0\ndensity = 1.0\n");
     CHECK_THAT(m, Catch::Contains("periodic axes of a [box]"));
