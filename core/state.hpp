@@ -20,8 +20,8 @@ struct State {
 
     // The boundary's own state (core/boundary.hpp). Loads are the force (and torque) the grains
     // exert on a wall or body, at the state's time: md's last force evaluation, cd's
-    // percussions over the last step divided by Δt, ed's momentum transfers over the last output
-    // interval divided by its length (the only meaning a force has for hard grains).
+    // percussions over the last output interval and ed's momentum transfers over it, divided by
+    // its length (the only meaning a force has for hard grains).
     std::vector<Vec<D>> wall_point;        // (walls × D) current reference point
     std::vector<Vec<D>> wall_velocity;     // (walls × D) its velocity
     std::vector<Vec<D>> wall_force;        // (walls × D) load of the grains on the wall

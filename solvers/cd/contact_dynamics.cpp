@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace grains {
 
@@ -142,6 +143,12 @@ void ContactDynamics<D>::start(State<D>& state) {
     percussion_.assign(list_.size(), Vec<D>::Zero());
     active_.assign(list_.size(), -1);
     candidate_.clear();
+    impulse_.assign(list_.size(), Vec<D>::Zero());
+    engaged_.assign(list_.size(), 0);
+    wall_impulse_.assign(scene_.walls.size(), Vec<D>::Zero());
+    grain_impulse_.assign(scene_.bodies.empty() ? 0 : state.size(), Vec<D>::Zero());
+    grain_angular_impulse_.assign(grain_impulse_.size(), zero_spin<D>());
+    reset_interval();
     // No percussion is known before the first step: a stress axis starts at rest (L̇ = 0).
     cell_stress_ = scene_.cell.stress;
     max_displacement2_ = 0.0;
@@ -173,12 +180,52 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
     }
     set_step(steps.timestep);
     const double start = state.time;
+    reset_interval();
     for (std::uint64_t k = 1; k <= steps.count && !this->stop_requested(); ++k) {
         step(state, k == steps.count ? until : start + static_cast<double>(k) * dt_);
         this->tick_progress(state.time);
     }
-    // The loads are read at output instants only: formed from the last step's percussions.
+    // The frame's forces and loads are means over the time stepped (a stop may end the interval
+    // early).
+    interval_time_ = state.time - start;
     boundary_loads(state);
+}
+
+template <int D>
+void ContactDynamics<D>::reset_interval() {
+    interval_time_ = 0.0;
+    for (auto* a : {&impulse_, &wall_impulse_, &grain_impulse_}) {
+        std::fill(a->begin(), a->end(), Vec<D>(Vec<D>::Zero()));
+    }
+    std::fill(grain_angular_impulse_.begin(), grain_angular_impulse_.end(), zero_spin<D>());
+    std::fill(engaged_.begin(), engaged_.end(), std::uint8_t{0});
+    departed_key_.clear();
+    departed_impulse_.clear();
+    departed_normal_.clear();
+    departed_gap_.clear();
+}
+
+template <int D>
+void ContactDynamics<D>::depart_contacts(std::span<const ContactKey> old_keys) {
+    // After a rebuild, before impulse_ is carried: the old candidates that no new one continues
+    // (ContactNetwork::previous_index) and that took part in a step of this interval keep their
+    // impulse by key, with the normal and gap of their last step, so that the frame holds it.
+    const std::span<const std::int32_t> previous = list_.network().previous_index();
+    survives_.assign(old_keys.size(), 0);
+    for (const std::int32_t q : previous) {
+        if (q >= 0) {
+            survives_[static_cast<std::size_t>(q)] = 1;
+        }
+    }
+    for (std::size_t c = 0; c < old_keys.size(); ++c) {
+        if (survives_[c] != 0 || engaged_[c] == 0) {
+            continue;
+        }
+        departed_key_.push_back(old_keys[c]);
+        departed_impulse_.push_back(impulse_[c]);
+        departed_normal_.push_back(gap_normal_[c]);
+        departed_gap_.push_back(gap_[c]);
+    }
 }
 
 template <int D>
@@ -199,8 +246,13 @@ template <int D>
 void ContactDynamics<D>::step(State<D>& state, double time) {
     const std::size_t n = state.size();
     if (list_.stale(max_displacement2_, state)) {
+        const std::span<const ContactKey> keys = list_.network().keys();
+        old_keys_.assign(keys.begin(), keys.end());
         rebuild(state);
         list_.network().carry(percussion_, Vec<D>(Vec<D>::Zero()));
+        depart_contacts(old_keys_);
+        list_.network().carry(impulse_, Vec<D>(Vec<D>::Zero()));
+        list_.network().carry(engaged_, std::uint8_t{0});
     }
     const bool stress_axes = list_.moving_cell && scene_.cell.any_stress_axis();
     if (stress_axes) {
@@ -242,10 +294,16 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
     move_boundary(state, time, max2);
     max_displacement2_ = max2;
     state.time = time;
-    // Percussions of the step, kept with the candidates for the next warm start.
+    // Percussions of the step, kept with the candidates for the next warm start, and added to
+    // the interval's impulses.
+    Vec<D> impulse;
     for (std::size_t c = 0; c < active_.size(); ++c) {
         percussion_[c] =
             active_[c] >= 0 ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>(Vec<D>::Zero());
+        if (contact_percussion(c, impulse)) {
+            accumulate(c, impulse);
+            engaged_[c] = 1;
+        }
     }
     if (list_.moving_cell) {
         boundary_.advance_cell(state.cell, dt_);
@@ -258,8 +316,18 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
 
 template <int D>
 bool ContactDynamics<D>::contact_force(std::size_t c, Vec<D>& force) const {
-    // The mean force of the last step at candidate c, F_cᵀ r_c/Δt exerted by grain i on body j
-    // (r_N less F_0 Δt on a cohesive contact), in the frame of its normal at x_k.
+    // The mean force of the last step, F_cᵀ r_c/Δt.
+    if (!contact_percussion(c, force)) {
+        return false;
+    }
+    force /= dt_;
+    return true;
+}
+
+template <int D>
+bool ContactDynamics<D>::contact_percussion(std::size_t c, Vec<D>& percussion) const {
+    // The impulse of the last step at candidate c, F_cᵀ r_c exerted by grain i on body j (r_N
+    // less F_0 Δt on a cohesive contact), in the frame of its normal at x_k.
     const bool cohesive =
         cohesion_range_ > 0.0 && gap_.size() == active_.size() && gap_[c] < cohesion_range_;
     if (active_[c] < 0 && !cohesive) {
@@ -269,8 +337,36 @@ bool ContactDynamics<D>::contact_force(std::size_t c, Vec<D>& force) const {
     if (cohesive) {
         r[0] -= cohesion_percussion_;
     }
-    force = cd::contact_frame<D>(gap_normal_[c]).transpose() * r / dt_;
+    percussion = cd::contact_frame<D>(gap_normal_[c]).transpose() * r;
     return true;
+}
+
+template <int D>
+void ContactDynamics<D>::accumulate(std::size_t c, const Vec<D>& percussion) {
+    // P is exerted by grain i on body j: a wall receives P; a grain of a rigid body receives ±P
+    // and its moment a × P about the grain's centre (a = ∓r n, the contact point's arm), which
+    // BoundaryMotion::body_loads sums into the body's load.
+    impulse_[c] += percussion;
+    const std::size_t n = scene_.grain_count();
+    const std::uint32_t i = list_.network().keys()[c].i, j = list_.body[c];
+    if (j >= n) {
+        wall_impulse_[j - n] += percussion;
+        return;
+    }
+    if (grain_impulse_.empty()) {
+        return;
+    }
+    const Vec<D>& normal = gap_normal_[c];
+    if (in_body_[j]) {
+        const Vec<D> arm = -0.5 * scene_.grains.diameter[j] * normal;
+        grain_impulse_[j] += percussion;
+        grain_angular_impulse_[j] += cross(arm, percussion);
+    }
+    if (in_body_[i]) {
+        const Vec<D> arm = 0.5 * scene_.grains.diameter[i] * normal;
+        grain_impulse_[i] -= percussion;
+        grain_angular_impulse_[i] -= cross(arm, percussion);
+    }
 }
 
 template <int D>
@@ -396,46 +492,22 @@ void ContactDynamics<D>::move_boundary(State<D>& state, double time, double& max
 
 template <int D>
 void ContactDynamics<D>::boundary_loads(State<D>& state) {
-    // Loads of the last step: the percussion P = F_cᵀ r_c is exerted by grain i on body j (r_N
-    // less F_0 Δt on a cohesive contact, as contacts() reports it), so a wall's load is the sum
-    // of its contacts' P/Δt, and a body's the sum over its grains of the net P/Δt they receive,
-    // with their torques a × P/Δt about the grains' centres (BoundaryMotion::body_loads).
-    const std::size_t n = state.size();
-    for (Vec<D>& f : state.wall_force) {
-        f.setZero();
+    // Loads over the interval: a wall's is the impulse its contacts exchanged divided by the
+    // time stepped, a body's the sum over its grains of the net impulse they received, with its
+    // moments (accumulate), divided likewise (BoundaryMotion::body_loads). With no step, none.
+    const double scale = interval_time_ > 0.0 ? 1.0 / interval_time_ : 0.0;
+    for (std::size_t w = 0; w < state.wall_force.size(); ++w) {
+        state.wall_force[w] = scale * wall_impulse_[w];
     }
-    if (scene_.walls.empty() && scene_.bodies.empty()) {
+    if (scene_.bodies.empty()) {
         return;
     }
-    grain_force_.resize(n);
-    grain_torque_.resize(n);
+    grain_force_.resize(grain_impulse_.size());
+    grain_torque_.resize(grain_impulse_.size());
     for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
         for (const std::uint32_t i : boundary_.grains_of(b)) {
-            grain_force_[i].setZero();
-            grain_torque_[i] = zero_spin<D>();
-        }
-    }
-    const std::span<const ContactKey> keys = list_.network().keys();
-    Vec<D> force;
-    for (std::size_t c = 0; c < active_.size(); ++c) {
-        if (!contact_force(c, force)) {
-            continue;
-        }
-        const Vec<D>& normal = gap_normal_[c];
-        const std::uint32_t i = keys[c].i, j = list_.body[c];
-        if (j >= n) {
-            state.wall_force[j - n] += force;
-            continue;
-        }
-        if (in_body_[j]) {
-            const Vec<D> arm = -0.5 * scene_.grains.diameter[j] * normal;
-            grain_force_[j] += force;
-            grain_torque_[j] += cross(arm, force);
-        }
-        if (in_body_[i]) {
-            const Vec<D> arm = 0.5 * scene_.grains.diameter[i] * normal;
-            grain_force_[i] -= force;
-            grain_torque_[i] -= cross(arm, force);
+            grain_force_[i] = scale * grain_impulse_[i];
+            grain_torque_[i] = scale * grain_angular_impulse_[i];
         }
     }
     boundary_.body_loads(grain_force_, grain_torque_, state);
@@ -696,39 +768,73 @@ void ContactDynamics<D>::series_values(std::span<double> out) const {
 
 template <int D>
 void ContactDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) const {
+    // The contacts that took part in a step of the interval (active in its problem, or
+    // cohesive), each with its impulse divided by
+    // the time stepped, the normal and gap of its last step in the list, and the status of that
+    // mean force (sliding on the Coulomb cone, sticking inside it, open if not compressive):
+    // the candidates in key order, merged with the departed ones (sorted by key, a key departed
+    // more than once adding up), a key both departed and present again being one contact.
     out.clear();
-    const std::span<const ContactKey> keys = list_.network().keys();
-    for (std::size_t c = 0; c < keys.size(); ++c) {
-        const bool cohesive =
-            cohesion_range_ > 0.0 && gap_.size() == keys.size() && gap_[c] < cohesion_range_;
-        const bool active = c < active_.size() && active_[c] >= 0;
-        if (!active && !cohesive) {
-            continue;
-        }
-        Vec<D> r = active ? r_[static_cast<std::size_t>(active_[c])] : Vec<D>(Vec<D>::Zero());
-        if (cohesive) {
-            r[0] -= cohesion_percussion_;
-        }
-        const Vec<D> n = gap_normal_[c];
-        const cd::Block<D> frame = cd::contact_frame<D>(n);
-        out.i.push_back(keys[c].i);
-        out.j.push_back(keys[c].j);
-        const ImageCount<D> s = contact_shift<D>(keys[c], state.image, state.cell.shear_wraps);
+    if (!(interval_time_ > 0.0)) {
+        return;
+    }
+    const double scale = 1.0 / interval_time_;
+    auto emit = [&](const ContactKey& key, const Vec<D>& impulse, const Vec<D>& normal,
+                    double gap) {
+        out.i.push_back(key.i);
+        out.j.push_back(key.j);
+        const ImageCount<D> s = contact_shift<D>(key, state.image, state.cell.shear_wraps);
         std::array<std::int32_t, D> shift{};
         for (int a = 0; a < D; ++a) {
             shift[a] = s[a];
         }
         out.shift.push_back(shift);
-        out.normal.push_back(n);
-        out.force.push_back(frame.transpose() * r / dt_);
-        out.gap.push_back(gap_[c]);
+        out.normal.push_back(normal);
+        const Vec<D> force = scale * impulse;
+        out.force.push_back(force);
+        out.gap.push_back(gap);
+        const double fn = force.dot(normal);
         std::uint8_t status = 0;
-        if (r[0] > 0.0) {
-            status =
-                r.template tail<D - 1>().norm() >= scene_.law.friction * r[0] * (1 - 1e-9) ? 2 : 1;
+        if (fn > 0.0) {
+            const double ft = (force - fn * normal).norm();
+            status = ft >= scene_.law.friction * fn * (1 - 1e-9) ? 2 : 1;
         }
         out.status.push_back(status);
+    };
+    std::vector<std::uint32_t> order(departed_key_.size());
+    std::iota(order.begin(), order.end(), std::uint32_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return departed_key_[a] < departed_key_[b];
+    });
+    const std::span<const ContactKey> keys = list_.network().keys();
+    std::size_t q = 0;
+    // The departed records of one key below `bound` (or all of them), summed; the normal and gap
+    // of the last departure.
+    auto departed_below = [&](const ContactKey* bound) {
+        while (q < order.size() && (bound == nullptr || departed_key_[order[q]] < *bound)) {
+            const ContactKey& key = departed_key_[order[q]];
+            Vec<D> impulse = Vec<D>::Zero();
+            std::uint32_t last = order[q];
+            for (; q < order.size() && departed_key_[order[q]] == key; ++q) {
+                impulse += departed_impulse_[order[q]];
+                last = order[q];
+            }
+            emit(key, impulse, departed_normal_[last], departed_gap_[last]);
+        }
+    };
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+        departed_below(&keys[c]);
+        Vec<D> impulse = impulse_[c];
+        bool engaged = engaged_[c] != 0;
+        for (; q < order.size() && departed_key_[order[q]] == keys[c]; ++q) {
+            impulse += departed_impulse_[order[q]];
+            engaged = true;
+        }
+        if (engaged) {
+            emit(keys[c], impulse, gap_normal_[c], gap_[c]);
+        }
     }
+    departed_below(nullptr);
 }
 
 template <int D>

@@ -27,8 +27,10 @@
 // images: the velocity jump J of body j's image adds F_c J to the constant term of contact c and
 // to the relative velocities of the activation test; the cell advances after each step, and a
 // stress axis takes the rate of a step from the normal stress of the previous one (explicit).
-// Contact forces are reported as r/Δt, the loads on walls and bodies as the sum of their
-// percussions over the last step divided by Δt. A step whose solver stops at max_iterations is
+// Contact forces and the loads on walls and bodies are reported as output-interval means: the
+// impulse F_cᵀ r_c each contact exchanged over the steps of the interval, divided by the time
+// stepped (docs/theory/cd.md, "Reported forces"); a contact that left the Verlet list within the
+// interval keeps its impulse in the frame. A step whose solver stops at max_iterations is
 // counted (series unconverged_steps, worst_residual) and reported at the end, or stops the run with
 // `[cd] fail_on_max_iterations = true`.
 #include "core/boundary_motion.hpp"
@@ -75,6 +77,10 @@ class ContactDynamics final : public Method<D> {
     void boundary_loads(State<D>& state);
     void rebuild(State<D>& state);
     bool contact_force(std::size_t c, Vec<D>& force) const;
+    bool contact_percussion(std::size_t c, Vec<D>& percussion) const;
+    void accumulate(std::size_t c, const Vec<D>& percussion);
+    void depart_contacts(std::span<const ContactKey> old_keys);
+    void reset_interval();
     Vec<D> cell_normal_stress(const State<D>& state) const;
     void dump_fclib() const;
 
@@ -118,6 +124,24 @@ class ContactDynamics final : public Method<D> {
     std::vector<Spin<D>> grain_torque_;    // (n)
     std::vector<std::uint8_t> mask_;       // (candidates) scratch: active
     ContactComponents components_;
+
+    // The output interval's impulses (global frame, exerted by grain i on body j): per candidate
+    // that took part in a step (active or cohesive), carried across rebuilds; the contacts that
+    // left the list within the interval, by key, with their last normal and gap; per wall, and per
+    // grain of a rigid body (force and torque about its centre). Divided by the time stepped,
+    // interval_time_, at the frame.
+    std::vector<Vec<D>> impulse_;                // (candidates)
+    std::vector<std::uint8_t> engaged_;          // (candidates) 1: in a step's problem, or cohesive
+    std::vector<ContactKey> departed_key_;       // (departed)
+    std::vector<Vec<D>> departed_impulse_;       // (departed)
+    std::vector<Vec<D>> departed_normal_;        // (departed)
+    std::vector<double> departed_gap_;           // (departed)
+    std::vector<ContactKey> old_keys_;           // scratch: the keys before a rebuild
+    std::vector<std::uint8_t> survives_;         // scratch: (old candidates) kept by a rebuild
+    std::vector<Vec<D>> wall_impulse_;           // (walls)
+    std::vector<Vec<D>> grain_impulse_;          // (n) grains of rigid bodies
+    std::vector<Spin<D>> grain_angular_impulse_; // (n)
+    double interval_time_ = 0.0;
 
     std::uint64_t step_ = 0;
     double max_displacement2_ = 0.0;

@@ -79,8 +79,12 @@ double series(const Scene<2>& scene, const State<2>& state, const std::string& n
     return 0.0;
 }
 
-void run_to(ContactDynamics<2>& cd, State<2>& s, double t) {
+// Runs to t, then one more output interval of ten steps at rest: the loads are interval means
+// (docs/theory/cd.md, "Loads"), and the first interval's holds the impact of the first step.
+template <int D>
+void run_to(ContactDynamics<D>& cd, State<D>& s, double t) {
     cd.advance(s, t);
+    cd.advance(s, t + 10.0 * dt);
 }
 
 // A bed of k free grains on the floor, side by side, and above each a grain of body 0 (grains
@@ -400,7 +404,7 @@ density = 1.0
     ContactDynamics<3> cd(scene);
     State<3> s = scene.initial;
     cd.start(s);
-    cd.advance(s, scene.duration);
+    cd_boundary::run_to(cd, s, scene.duration);
     const double PA = 4.5, g_p = 20.0, m = cd_boundary::pi / 6.0, dt = cd_boundary::dt;
     const double q =
         std::sqrt(std::pow(PA / g_p - dt, 2) + 2.0 * std::pow(dt, 2)); // lid, pair, floor
@@ -436,7 +440,7 @@ TEST_CASE("cd: a body loaded off its centre reports the torque of its load", "[c
     ContactDynamics<2> cd(scene);
     State<2> s = scene.initial;
     cd.start(s);
-    cd.advance(s, scene.duration);
+    cd_boundary::run_to(cd, s, scene.duration);
     const double F = 2.0, m = cd_boundary::pi / 4.0, dt = cd_boundary::dt;
     const double q = std::sqrt(std::pow(dt, 2) + std::pow(F / 10.0 - dt, 2));
     const double r = dt * std::sqrt(F * F + std::pow(F + m, 2));
@@ -489,7 +493,7 @@ density = 1.0
     ContactDynamics<3> cd(scene);
     State<3> s = scene.initial;
     cd.start(s);
-    cd.advance(s, scene.duration);
+    cd_boundary::run_to(cd, s, scene.duration);
     const double F = 2.0, M = 4.0, m = cd_boundary::pi / 6.0, dt = cd_boundary::dt;
     const double q = std::sqrt(std::pow(dt, 2) + std::pow(F * dt / M - dt, 2));
     const double r = dt * std::sqrt(F * F + std::pow(F + m, 2));
