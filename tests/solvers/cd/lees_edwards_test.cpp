@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <utility>
 
 #include <unistd.h>
 
@@ -529,7 +530,8 @@ TEST_CASE("cd: a sheared assembly at constant normal stress takes the same bits 
           "[cd][boundary][lees_edwards]") {
     // The dense assembly of the cases above, sheared with σ_yy → 25 over 0.2 (100 steps, several
     // components a step): the components are solved in parallel, the cell and its stress
-    // serially, so the run does not depend on the threads.
+    // serially, and the interval's impulses are summed serially, so neither the run nor its
+    // frame (forces as interval means) depends on the threads.
     Scene<2> s = cd_cell::dense_sheared(0.2, 0.1);
     s.cell.shear_rate = 0.5;
     s.cell.initial_mean_flow = true;
@@ -543,10 +545,17 @@ TEST_CASE("cd: a sheared assembly at constant normal stress takes the same bits 
         State<2> state = s.initial;
         cd.start(state);
         cd.advance(state, s.duration);
+        FrameContacts<2> frame;
+        cd.contacts(state, frame);
         omp_set_num_threads(before);
-        return state;
+        return std::pair{state, frame};
     };
-    const State<2> one = run_with(1), two = run_with(2);
+    const auto [one, one_frame] = run_with(1);
+    const auto [two, two_frame] = run_with(2);
+    CHECK(one_frame.size() > 0);
+    CHECK(one_frame.i == two_frame.i);
+    CHECK(one_frame.j == two_frame.j);
+    CHECK(one_frame.force == two_frame.force);
     CHECK(one.cell.upper == two.cell.upper);
     CHECK(one.cell.lower == two.cell.lower);
     CHECK(one.cell.shear_offset == two.cell.shear_offset);
