@@ -9,8 +9,9 @@
 //   total_contact_force        Σ_c |F_c| at each frame, averaged over the frames after the first:
 //                              a time average of the force carried, which compares across methods
 //                              whose frames hold different things — md's instantaneous forces,
-//                              cd's percussions / Δt over one step, ed's impulses / Δt over the
-//                              output interval (all three are rates of momentum transfer);
+//                              cd's percussions and ed's impulses over the output interval
+//                              divided by its length (all three are rates of momentum
+//                              transfer);
 //   wall_force                 Σ over grain–wall contacts of F·n (the load on the walls), the
 //                              same time average over the frames of the window; wall_forces
 //                              the same wall by wall; wall_force_vector the vector sum Σ F
