@@ -18,23 +18,6 @@ constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 constexpr char axis_letter[3] = {'x', 'y', 'z'};
 constexpr std::size_t max_layers = 100000;
 
-// The part of a disk (area) or a sphere (volume) of radius r on the side y − y_c ≤ t of a plane:
-// the circular segment r² acos(−t/r) + t √(r² − t²), the spherical cap π (r + t)² (2r − t)/3.
-template <int D>
-double volume_below(double t, double r) {
-    if (t <= -r) {
-        return 0.0;
-    }
-    if (t >= r) {
-        return grain_volume<D>(2.0 * r);
-    }
-    if constexpr (D == 2) {
-        return r * r * std::acos(-t / r) + t * std::sqrt(r * r - t * t);
-    } else {
-        return std::numbers::pi * (r + t) * (r + t) * (2.0 * r - t) / 3.0;
-    }
-}
-
 // Calls f(k, fraction) for the layers k ∈ [0, N) of the grid [lower, lower + N h) that the
 // segment [a, b] of the gradient axis crosses, with the fraction of the segment in each; a
 // point (a = b) is wholly in its layer. On a periodic grid (period N h) layers wrap; elsewhere
@@ -459,8 +442,9 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     for (std::size_t i = 0; i < n; ++i) {
         const double r = 0.5 * scene_.grains.diameter[i];
         const double y = state.position[i][g];
-        solid += region_.periodic_axis ? grain_volume<D>(2.0 * r)
-                                       : volume_below<D>(hi - y, r) - volume_below<D>(lo - y, r);
+        solid += region_.periodic_axis
+                     ? grain_volume<D>(2.0 * r)
+                     : grain_volume_below<D>(hi - y, r) - grain_volume_below<D>(lo - y, r);
         if (N > 0) {
             const double first = std::floor((y - r - profiles_.lower) / h);
             const double last = std::floor((y + r - profiles_.lower) / h);
@@ -474,7 +458,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
                 }
                 const double below = profiles_.lower + k * h - y;
                 profiles_.solid_fraction[static_cast<std::size_t>(q)] +=
-                    volume_below<D>(below + h, r) - volume_below<D>(below, r);
+                    grain_volume_below<D>(below + h, r) - grain_volume_below<D>(below, r);
             }
         }
         if (scene_.boundary_grain(i)) {

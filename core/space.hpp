@@ -138,4 +138,22 @@ inline double grain_volume(double diameter) {
     return grain_mass<D>(diameter, 1.0);
 }
 
+// The part of a disk (area) or a sphere (volume) of radius r on the side y − y_c ≤ t of a plane
+// through its centre's height y_c shifted by t: the circular segment r² acos(−t/r) + t √(r² − t²),
+// the spherical cap π (r + t)² (2r − t)/3. For solid fractions in slabs and layers.
+template <int D>
+inline double grain_volume_below(double t, double r) {
+    if (t <= -r) {
+        return 0.0;
+    }
+    if (t >= r) {
+        return grain_volume<D>(2.0 * r);
+    }
+    if constexpr (D == 2) {
+        return r * r * std::acos(-t / r) + t * std::sqrt(r * r - t * t);
+    } else {
+        return std::numbers::pi * (r + t) * (r + t) * (2.0 * r - t) / 3.0;
+    }
+}
+
 } // namespace grains

@@ -44,12 +44,6 @@ double student_t_99(std::size_t dof) {
     return quantile[std::min<std::size_t>(dof, 20) - 1];
 }
 
-// Area of a disk of radius r centred at height y below the line at height c.
-double disk_area_below(double y, double r, double c) {
-    const double h = std::clamp(c - (y - r), 0.0, 2.0 * r); // height of the part below
-    return r * r * std::acos((r - h) / r) - (r - h) * std::sqrt(std::max(0.0, 2.0 * r * h - h * h));
-}
-
 struct Pile {
     RunMeasures measures;
     State<2> state;
@@ -85,7 +79,7 @@ Pile settle(const Scene<2>& scene, const std::string& method, const ValidationCo
 double solid_fraction(const Scene<2>& scene, const State<2>& s, double c, double width) {
     double area = 0.0;
     for (std::size_t i = 0; i < scene.grain_count(); ++i) {
-        area += disk_area_below(s.position[i].y(), 0.5 * scene.grains.diameter[i], c);
+        area += grain_volume_below<2>(c - s.position[i].y(), 0.5 * scene.grains.diameter[i]);
     }
     return area / (width * c);
 }

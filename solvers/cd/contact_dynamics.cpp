@@ -143,12 +143,7 @@ void ContactDynamics<D>::start(State<D>& state) {
     percussion_.assign(list_.size(), Vec<D>::Zero());
     active_.assign(list_.size(), -1);
     candidate_.clear();
-    impulse_.assign(list_.size(), Vec<D>::Zero());
-    engaged_.assign(list_.size(), 0);
-    wall_impulse_.assign(scene_.walls.size(), Vec<D>::Zero());
-    grain_impulse_.assign(scene_.bodies.empty() ? 0 : state.size(), Vec<D>::Zero());
-    grain_angular_impulse_.assign(grain_impulse_.size(), zero_spin<D>());
-    reset_interval();
+    size_interval_sums(state);
     // No percussion is known before the first step: a stress axis starts at rest (L̇ = 0).
     cell_stress_ = scene_.cell.stress;
     max_displacement2_ = 0.0;
@@ -191,6 +186,18 @@ void ContactDynamics<D>::restore(State<D>& state, const MethodHistory& history) 
     cohesion_percussion_ = scene_.law.cohesion_force * dt_;
     unconverged_steps_ = history.get_scalar<std::uint64_t>("unconverged_steps");
     worst_residual_ = history.get_scalar<double>("worst_residual");
+    // A frame ends an interval: the continued run starts a new one, with nothing summed yet.
+    size_interval_sums(state);
+}
+
+template <int D>
+void ContactDynamics<D>::size_interval_sums(const State<D>& state) {
+    impulse_.assign(list_.size(), Vec<D>::Zero());
+    engaged_.assign(list_.size(), 0);
+    wall_impulse_.assign(scene_.walls.size(), Vec<D>::Zero());
+    grain_impulse_.assign(scene_.bodies.empty() ? 0 : state.size(), Vec<D>::Zero());
+    grain_angular_impulse_.assign(grain_impulse_.size(), zero_spin<D>());
+    reset_interval();
 }
 
 template <int D>

@@ -86,6 +86,9 @@ class ContactDynamics final : public Method<D> {
     bool contact_force(std::size_t c, Vec<D>& force) const;
     bool contact_percussion(std::size_t c, Vec<D>& percussion) const;
     void accumulate(std::size_t c, const Vec<D>& percussion);
+    // The interval's sums (contact impulses, wall and body-grain loads) sized to the current
+    // lists and zeroed.
+    void size_interval_sums(const State<D>& state);
     void depart_contacts(std::span<const ContactKey> old_keys);
     void reset_interval();
     Vec<D> cell_normal_stress(const State<D>& state) const;
