@@ -113,8 +113,11 @@ grains_library(grains_problems problems)
 grains_link(grains_problems grains_solvers CLI11::CLI11)
 # Scenes built into the program (`grains demo`), embedded from their .toml files.
 file(READ "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/two_grains.toml" GRAINS_SCENE_TWO_GRAINS)
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/plane_shear_demo.toml"
+     GRAINS_SCENE_PLANE_SHEAR_DEMO)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/two_grains.toml")
+             "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/two_grains.toml"
+             "${CMAKE_CURRENT_SOURCE_DIR}/problems/scenes/plane_shear_demo.toml")
 configure_file(problems/scenes/builtin_scenes.hpp.in
                "${CMAKE_CURRENT_BINARY_DIR}/generated/problems/scenes/builtin_scenes.hpp" @ONLY)
 # The Python scripts the program carries and writes beside its reports: `grains compare`'s

@@ -2,7 +2,7 @@
 # grains set-up: installs the Debian packages the project needs (idempotent), builds, and runs.
 #
 #   ./setup.sh demo    install, build (release), run the built-in two-grain collision with every
-#                      method and write its HDF5 files under build/demo/
+#                      method, then a small plane shear compared by md and cd (build/demo/)
 #   ./setup.sh test    install, build release and ASan+UBSan, run every test under both,
 #                      `grains validate --quick`, then a fixed run of each fuzz target
 #   ./setup.sh build   install and build the release tree only

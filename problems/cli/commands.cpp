@@ -8,11 +8,13 @@
 #include "problems/cli/interrupt.hpp"
 #include "problems/cli/progress_line.hpp"
 #include "problems/cli/report_text.hpp"
+#include "problems/compare/compare.hpp"
 #include "problems/scenes/builtin_scenes.hpp"
 #include "solvers/registry.hpp"
 
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <variant>
 
@@ -138,7 +140,29 @@ int demo_command(const DemoCommand& command, std::ostream& out) {
     for (const Final& f : finals) {
         row(out, f.method, "grain 0: " + g(f.v0.x()) + "   grain 1: " + g(f.v1.x()));
     }
-    return code;
+    if (!command.plane_shear) {
+        return code;
+    }
+    // What the framework is for: one dense flow, several methods, the same measurements.
+    out << "\ngrains demo: a small plane shear between rough walls "
+           "(problems/scenes/plane_shear_demo.toml), compared by md, cd and ed\n";
+    const std::filesystem::path scene_file = command.directory / "plane_shear_demo.toml";
+    {
+        std::ofstream file(scene_file);
+        file << builtin_scenes::plane_shear_demo;
+        if (!file) {
+            throw std::runtime_error("cannot write " + scene_file.string());
+        }
+    }
+    CompareCommand compare;
+    compare.scene = scene_file;
+    compare.directory = command.directory / "plane-shear";
+    compare.quiet = command.quiet;
+    const int compared = compare_command(compare, out);
+    out << "  the report: steady-state pressure, μ*, Φ, z, I and δv of each method side by side "
+           "with error bars,\n  the profiles across the gap and each run's force chains: "
+        << (compare.directory / "report.html").string() << '\n';
+    return std::max(code, compared);
 }
 
 } // namespace grains

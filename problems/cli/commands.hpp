@@ -20,6 +20,7 @@ struct RunCommand {
 struct DemoCommand {
     std::filesystem::path directory = "."; // demo-<method>.h5 files go there
     bool quiet = false;
+    bool plane_shear = true; // then the built-in plane shear, compared (DIR/plane-shear/)
 };
 
 // Each returns the exit code; SceneError (exit 1) propagates to the caller.

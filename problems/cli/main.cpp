@@ -55,10 +55,12 @@ int main(int argc, char** argv) {
     check_app->add_option("--set", check_overrides, "override a scene key")->take_all();
 
     DemoCommand demo;
-    CLI::App* demo_app =
-        app.add_subcommand("demo", "run the built-in two-grain collision with every method");
+    CLI::App* demo_app = app.add_subcommand(
+        "demo", "the built-in two-grain collision with every method, then a plane shear compared");
     demo_app->add_option("--out,-o", demo.directory, "directory for the output files");
     demo_app->add_flag("--quiet,-q", demo.quiet, "no progress line");
+    demo_app->add_flag("--no-shear{false}", demo.plane_shear,
+                       "the two-grain collision only, without the plane shear");
 
     SolveCommand solve;
     CLI::App* solve_app = app.add_subcommand(

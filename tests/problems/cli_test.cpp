@@ -244,12 +244,27 @@ TEST_CASE("an output that cannot be written is a run failure, exit 2", "[problem
 }
 
 TEST_CASE("grains demo runs every method on the built-in scene", "[problems][cli]") {
+    // The plane shear that follows takes most of a minute: `./setup.sh demo` runs it; here its
+    // scene is checked (below) and the collision part run.
     const std::filesystem::path dir = scratch("demo");
-    const Outcome o = run_cli("demo --quiet --out " + dir.string());
+    const Outcome o = run_cli("demo --quiet --no-shear --out " + dir.string());
     INFO(o.out << o.err);
     CHECK(o.code == 0);
     CHECK(std::filesystem::exists(dir / "demo-free.h5"));
     CHECK(o.out.find("final velocities") != std::string::npos);
+    CHECK(o.out.find("plane shear") == std::string::npos);
+}
+
+TEST_CASE("the demo's plane shear: two rough walls as bodies around a generated flow",
+          "[problems][cli]") {
+    const std::filesystem::path scene =
+        std::filesystem::path(GRAINS_SOURCE_DIR) / "problems" / "scenes" / "plane_shear_demo.toml";
+    const Outcome o = run_cli("check " + scene.string());
+    INFO(o.out << o.err);
+    CHECK(o.code == 0);
+    CHECK(o.out.find("rough_wall: 16 grains (0–15), body 0") != std::string::npos);
+    CHECK(o.out.find("rough_wall: 16 grains (16–31), body 1") != std::string::npos);
+    CHECK(o.out.find("dense flow") != std::string::npos);
 }
 
 TEST_CASE("input that crashed or hung grains exits 1 with one line naming the key",
