@@ -14,7 +14,9 @@ const char* axis_suffix(int a) {
 } // namespace
 
 template <int D>
-BoundaryMotion<D>::BoundaryMotion(const Scene<D>& scene) : scene_(scene) {
+BoundaryMotion<D>::BoundaryMotion(const Scene<D>& scene)
+    : scene_(scene), wall_anchor_(scene.walls.size(), Vec<D>::Zero()),
+      body_anchor_(scene.bodies.size(), Vec<D>::Zero()) {
     const std::size_t n = scene.grain_count();
     const std::size_t b_count = scene.bodies.size();
     body_first_.assign(b_count + 1, 0);
@@ -55,7 +57,7 @@ BoundaryMotion<D>::BoundaryMotion(const Scene<D>& scene) : scene_(scene) {
 template <int D>
 Vec<D> BoundaryMotion<D>::imposed_wall_point(std::size_t w, double t) const {
     const Wall<D>& wall = scene_.walls[w];
-    return wall.point + imposed_wall_velocity(w) * t;
+    return wall.point + imposed_wall_velocity(w) * t + wall_anchor_[w];
 }
 
 template <int D>
@@ -70,13 +72,48 @@ Vec<D> BoundaryMotion<D>::imposed_wall_velocity(std::size_t w) const {
 template <int D>
 Vec<D> BoundaryMotion<D>::imposed_body_displacement(std::size_t b, double t) const {
     const Body<D>& body = scene_.bodies[b];
-    Vec<D> x = body.velocity.displacement(t);
+    Vec<D> x = body.velocity.displacement(t) + body_anchor_[b];
     for (int a = 0; a < D; ++a) {
         if (body.control[a] == AxisControl::force) {
             x[a] = 0.0;
         }
     }
     return x;
+}
+
+template <int D>
+void BoundaryMotion<D>::resume(State<D>& state) {
+    const double t = state.time;
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+        wall_anchor_[w] = Vec<D>::Zero();
+        // The imposed part only: a load-controlled wall's normal position is its own state.
+        const Vec<D> imposed = imposed_wall_point(w, t);
+        Vec<D> gap = state.wall_point[w] - imposed;
+        if (scene_.walls[w].load_controlled()) {
+            const Vec<D>& n = scene_.walls[w].normal;
+            gap -= gap.dot(n) * n;
+        }
+        wall_anchor_[w] = gap;
+    }
+    for (std::size_t b = 0; b < scene_.bodies.size(); ++b) {
+        body_anchor_[b] = Vec<D>::Zero();
+        body_anchor_[b] = state.body_displacement[b] - imposed_body_displacement(b, t);
+        for (int a = 0; a < D; ++a) {
+            if (scene_.bodies[b].control[a] == AxisControl::force) {
+                body_anchor_[b][a] = 0.0;
+            }
+        }
+    }
+    Cell<D>& cell = state.cell;
+    if (scene_.cell.defined) {
+        for (int a = 0; a < D; ++a) {
+            if (scene_.cell.control[a] != CellControl::stress) {
+                cell.length_rate[a] =
+                    scene_.cell.strain_rate[a] * (scene_.box.upper[a] - scene_.box.lower[a]);
+            }
+        }
+        cell.shear_rate = scene_.cell.shear_rate;
+    }
 }
 
 template <int D>

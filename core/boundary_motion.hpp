@@ -34,6 +34,15 @@ class BoundaryMotion {
     // body's velocity and no spin.
     void start(State<D>& state) const;
 
+    // A run continued from a frame (Method::restore, or a stage of the scene) whose drive may
+    // differ from the one that brought the boundary there: the imposed motion of walls and
+    // bodies continues from where the frame left them (their imposed points and displacements
+    // are re-anchored at the frame's time, x(t) = x_frame + D(t) − D(t_frame) in effect), and
+    // the cell takes the scene's shear rate and its strain rates L̇ = ε̇ L(0) on strain-rate
+    // axes, while stress axes keep the rate they had. With the same drive as before every
+    // anchor is an exact zero, so a continuation keeps its bits.
+    void resume(State<D>& state);
+
     std::size_t bodies() const { return body_first_.size() - 1; }
     bool any_load_control() const { return any_load_control_; }
     // The grains of body b, ascending.
@@ -75,6 +84,8 @@ class BoundaryMotion {
 
   private:
     const Scene<D>& scene_;
+    std::vector<Vec<D>> wall_anchor_;       // (walls) added to the imposed point; zero from t = 0
+    std::vector<Vec<D>> body_anchor_;       // (bodies) added to the imposed displacement
     std::vector<std::uint32_t> body_first_; // (bodies + 1)
     std::vector<std::uint32_t> body_grains_;
     std::vector<Vec<D>> arm_; // (n) zero for grains outside bodies

@@ -1,6 +1,7 @@
 #include "problems/study/study_runs.hpp"
 
 #include "core/run_reader.hpp"
+#include "core/scene_reader.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -12,6 +13,7 @@
 #include <chrono>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <thread>
 
 extern char** environ;
@@ -109,6 +111,7 @@ std::vector<StudyRun> plan_study_runs(const Study& study, const std::filesystem:
     const std::filesystem::path dir = std::filesystem::absolute(directory) / "runs";
     for (const std::string& method : study.methods) {
         std::optional<std::size_t> previous;
+        double end = 0.0;
         for (std::size_t k = 0; k < study.points.size(); ++k) {
             StudyRun run;
             run.point = k;
@@ -123,9 +126,20 @@ std::vector<StudyRun> plan_study_runs(const Study& study, const std::filesystem:
             }
             run.overrides.insert(run.overrides.end(), study.points[k].overrides.begin(),
                                  study.points[k].overrides.end());
-            if (study.chain && previous) {
-                run.after = previous;
-                run.overrides.push_back("from=\"" + runs[*previous].file.string() + "\"");
+            if (study.chain) {
+                // Each point runs for its scene's duration after the end of the one it starts
+                // from: the continued run's `duration` is its end time (docs/scene-file.md,
+                // continuing a run).
+                const AnyScene scene = read_scene_file(study.scene, run.overrides);
+                end += std::visit([](const auto& s) { return s.duration; }, scene);
+                if (previous) {
+                    run.after = previous;
+                    run.overrides.push_back("from=\"" + runs[*previous].file.string() + "\"");
+                }
+                std::ostringstream duration;
+                duration.precision(17);
+                duration << "duration=" << end;
+                run.overrides.push_back(duration.str());
             }
             previous = runs.size();
             runs.push_back(std::move(run));

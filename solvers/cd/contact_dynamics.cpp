@@ -170,6 +170,8 @@ void ContactDynamics<D>::restore(State<D>& state, const MethodHistory& history) 
     if (history.method != name()) {
         throw SceneError("cd: the history to continue is " + history.method + "'s, not cd's");
     }
+    // The scene continued may drive the boundary otherwise than the one that wrote the frame.
+    boundary_.resume(state);
     list_.restore(history, state);
     percussion_ = history.get<Vec<D>>("percussion", list_.size());
     active_.assign(list_.size(), -1);

@@ -146,6 +146,8 @@ void MolecularDynamics<D>::restore(State<D>& state, const MethodHistory& history
     if (history.method != name()) {
         throw SceneError("md: the history to continue is " + history.method + "'s, not md's");
     }
+    // The scene continued may drive the boundary otherwise than the one that wrote the frame.
+    boundary_.resume(state);
     state_ = &state;
     const std::size_t n = state.size();
     step_ = history.get_scalar<std::uint64_t>("step");

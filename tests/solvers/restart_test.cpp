@@ -376,3 +376,52 @@ TEST_CASE("cd's warm start is in its history: without its percussions the solver
     CHECK_FALSE(same_bits(cold_x, x_next));
     omp_set_num_threads(saved);
 }
+
+TEST_CASE("a run continued with another drive continues the boundary from where it was",
+          "[solvers][restart]") {
+    // The lid of body_scene is dragged at 0.5 along x, the cell of md_cell_scene sheared at
+    // 0.5; the continued scenes drag at 0.2 and shear at 0.25. The lid goes on from its
+    // displacement at the frame (no jump back to 0.2 t) at the new speed, exactly on its
+    // imposed axis; the cell's shear displacement grows at the new rate.
+    const std::filesystem::path dir = restart_dir();
+    for (const std::string method : {"md", "cd"}) {
+        INFO(method);
+        const std::string text = body_scene(method == "md" ? 1.0 : 0.95);
+        const std::filesystem::path full = dir / ("drive_" + method + ".h5");
+        run_to(scene_from_text(text, dir / "drive.toml"), method, full);
+        std::string slower = text;
+        slower.replace(slower.find("velocity = [0.5, 0]"), 19, "velocity = [0.2, 0]");
+        const std::filesystem::path cont = dir / ("drive_" + method + "_cont.h5");
+        run_to(scene_from_text("from = \"" + full.filename().string() + "\"\nfrom_frame = 4\n" +
+                                   slower,
+                               dir / "drive_cont.toml"),
+               method, cont);
+        const RunReader a(full), b(cont);
+        const double x0 = a.read_state<2>(4).body_displacement[0].x();
+        CHECK(x0 == Approx(0.5 * a.frame_time(4)).epsilon(1e-12));
+        for (std::size_t f = 0; f < b.frame_count(); ++f) {
+            const double t = b.frame_time(f);
+            CHECK(b.read_state<2>(f).body_displacement[0].x() ==
+                  Approx(x0 + 0.2 * (t - a.frame_time(4))).epsilon(1e-12));
+            CHECK(b.read_state<2>(f).body_velocity[0].x() == 0.2);
+        }
+    }
+    const std::string text = md_cell_scene();
+    const std::filesystem::path full = dir / "drive_cell.h5";
+    run_to(scene_from_text(text, dir / "drive_cell.toml"), "md", full);
+    std::string slower = text;
+    slower.replace(slower.find("shear_rate = 0.5"), 16, "shear_rate = 0.25");
+    const std::filesystem::path cont = dir / "drive_cell_cont.h5";
+    run_to(scene_from_text("from = \"drive_cell.h5\"\nfrom_frame = 4\n" + slower,
+                           dir / "drive_cell_cont.toml"),
+           "md", cont);
+    const RunReader a(full), b(cont);
+    const std::vector<double> before = a.read_series("cell_shear_displacement");
+    const std::vector<double> after = b.read_series("cell_shear_displacement");
+    const std::vector<double> time = b.read_series("time");
+    // Δ grows by γ̇ L_1 dt on a cell of constant height 6.
+    for (std::size_t f = 0; f < after.size(); ++f) {
+        CHECK(after[f] ==
+              Approx(before[4] + 0.25 * 6.0 * (time[f] - a.frame_time(4))).epsilon(1e-12));
+    }
+}
