@@ -2,6 +2,7 @@
 // study of real runs (the free-flight method, cheap): its table, its fit, a failed point, and
 // a second start that keeps what the first completed.
 #include "core/errors.hpp"
+#include "core/run_reader.hpp"
 #include "problems/study/study_command.hpp"
 #include "problems/study/study_fit.hpp"
 #include "tests/support/text_file.hpp"
@@ -218,4 +219,41 @@ TEST_CASE("study: free flights over three speeds, their kinetic energy fitted, t
     std::ostringstream again;
     CHECK(study_command(command, again) == 2);
     CHECK_THAT(again.str(), Catch::Contains("0 run, 3 kept, 1 failed"));
+}
+
+TEST_CASE("study: a chain continues each point from the previous one's last frame",
+          "[problems][study]") {
+    // 16 frictional disks in a sheared periodic cell, γ̇ = 0.5 then 0.25 (diameters 0.80 … 0.95,
+    // apart at t = 0): the second run starts where the first ended (its `from`), runs the scene's
+    // duration after it, and shears at its own rate.
+    std::ostringstream scene;
+    scene << "dimension = 2\nduration = 0.2\noutput_interval = 0.02\n[law]\nkn = 1e4\nfriction = "
+             "0.5\nrestitution = 0.5\n[cell]\nlower = [0, 0]\nupper = [4, 4]\nshear_rate = "
+             "0.5\ninitial_mean_flow = true\n";
+    for (int k = 0; k < 16; ++k) {
+        scene << "[[grain]]\nposition = [" << 0.5 + k % 4 << ", " << 0.5 + k / 4
+              << "]\ndiameter = " << 0.8 + 0.01 * k << "\ndensity = 1\n";
+    }
+    const std::filesystem::path scene_file = write_study("chain_scene.toml", scene.str());
+    StudyCommand command;
+    command.study = write_study("chain.study.toml",
+                                "scene = \"chain_scene.toml\"\nmethods = [\"md\"]\nchain = true\n"
+                                "series = [\"shear_rate\"]\n[[point]]\nname = \"fast\"\nset = "
+                                "[\"cell.shear_rate=0.5\"]\n[[point]]\nname = \"slow\"\nset = "
+                                "[\"cell.shear_rate=0.25\"]\n");
+    command.directory = study_scratch("chain-study");
+    command.program = GRAINS_CLI;
+    command.plots = false;
+    command.quiet = true;
+    std::ostringstream out;
+    REQUIRE(study_command(command, out) == 0);
+    const RunReader fast(command.directory / "runs" / "fast-md.h5");
+    const RunReader slow(command.directory / "runs" / "slow-md.h5");
+    CHECK(slow.from() == std::filesystem::absolute(command.directory / "runs" / "fast-md.h5"));
+    CHECK(fast.frame_time(fast.frame_count() - 1) == Approx(0.2));
+    CHECK(slow.frame_time(0) == Approx(0.22));
+    CHECK(slow.frame_time(slow.frame_count() - 1) == Approx(0.4));
+    const std::vector<double> shear = slow.read_series("cell_shear_displacement");
+    const std::vector<double> before = fast.read_series("cell_shear_displacement");
+    CHECK(shear.back() == Approx(before.back() + 0.25 * 4.0 * 0.2).epsilon(1e-9));
 }
