@@ -55,7 +55,7 @@ BoundaryMotion<D>::BoundaryMotion(const Scene<D>& scene) : scene_(scene) {
 template <int D>
 Vec<D> BoundaryMotion<D>::imposed_wall_point(std::size_t w, double t) const {
     const Wall<D>& wall = scene_.walls[w];
-    return wall.point + imposed_wall_velocity(w) * t;
+    return wall.point + wall.shift + imposed_wall_velocity(w) * t;
 }
 
 template <int D>
@@ -131,6 +131,20 @@ void BoundaryMotion<D>::advance_cell(Cell<D>& cell, double dt) const {
             --cell.shear_wraps;
         }
     }
+}
+
+template <int D>
+void BoundaryMotion<D>::enter_stage(State<D>& state) const {
+    if (!scene_.cell.defined) {
+        return;
+    }
+    Cell<D>& cell = state.cell;
+    for (int a = 0; a < D; ++a) {
+        if (scene_.cell.control[a] != CellControl::stress) {
+            cell.length_rate[a] = scene_.cell.strain_rate[a] * (cell.upper[a] - cell.lower[a]);
+        }
+    }
+    cell.shear_rate = scene_.cell.shear_rate;
 }
 
 template <int D>

@@ -33,6 +33,11 @@ class BoundaryMotion {
     // massive axes, F_ext/g_p on servo axes, loads zero), and gives the grains of each body the
     // body's velocity and no spin.
     void start(State<D>& state) const;
+    // At the start of a stage whose scene this is (core/run_loop.hpp): the cell's imposed rates
+    // become the stage's — its shear rate γ̇, and L̇_a = ε̇_a L_a on strain-rate axes, with the
+    // cell's length L_a at the stage's start; stress axes follow their new target from the
+    // next step on. Walls and bodies read their drives from the scene at every step.
+    void enter_stage(State<D>& state) const;
 
     std::size_t bodies() const { return body_first_.size() - 1; }
     bool any_load_control() const { return any_load_control_; }

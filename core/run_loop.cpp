@@ -7,6 +7,7 @@
 #include "core/number_text.hpp"
 #include "core/observables.hpp"
 #include "core/run_writer.hpp"
+#include "core/scene_stages.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -71,6 +72,88 @@ void check_finite(const State<D>& state, const std::string& method, double last_
     }
 }
 
+// What the run goes on under from one instant on: stage 0 is the scene itself, with the
+// caller's method.
+template <int D>
+struct Phase {
+    const Scene<D>* scene = nullptr;
+    Method<D>* method = nullptr;
+    std::unique_ptr<Method<D>> owned; // a later stage's method
+    std::unique_ptr<BoundaryMotion<D>> boundary;
+    std::unique_ptr<Measurements<D>> measurements;
+    std::size_t first_instant = 0;
+};
+
+void check_same_series(std::size_t k, const std::vector<std::string>& before,
+                       const std::vector<std::string>& after) {
+    for (std::size_t i = 0; i < std::max(before.size(), after.size()); ++i) {
+        const std::string a = i < before.size() ? before[i] : "(none)";
+        const std::string b = i < after.size() ? after[i] : "(none)";
+        if (a != b) {
+            throw SceneError("[[stage]] " + std::to_string(k) + ": the stage's series " + b +
+                             " takes the place of " + a +
+                             " (a run file keeps the same series in every stage)");
+        }
+    }
+}
+
+// Every stage's method, boundary and measurements, built before the run starts so that a stage
+// its method refuses, or one that changes the series, leaves no file behind.
+template <int D>
+std::vector<Phase<D>> make_phases(const Scene<D>& scene, Method<D>& method,
+                                  const RunOptions& options) {
+    std::vector<Phase<D>> phases(1);
+    phases[0].scene = &scene;
+    phases[0].method = &method;
+    phases[0].boundary = std::make_unique<BoundaryMotion<D>>(scene);
+    phases[0].measurements = std::make_unique<Measurements<D>>(scene);
+    const MethodMaker<D>* make = nullptr;
+    if constexpr (D == 2) {
+        make = &options.make_method_2d;
+    } else {
+        make = &options.make_method_3d;
+    }
+    for (std::size_t k = 1; k <= scene.stages.size(); ++k) {
+        const SceneStage<D>& stage = scene.stages[k - 1];
+        if (!*make || !stage.scene) {
+            throw SceneError("[[stage]] " + std::to_string(k) +
+                             ": a staged run needs the stage's scene from the scene reader and "
+                             "RunOptions::make_method");
+        }
+        Phase<D> phase;
+        phase.scene = stage.scene.get();
+        try {
+            phase.owned = (*make)(*phase.scene);
+        } catch (const SceneError& e) {
+            throw SceneError(stage_message(k, e.what()));
+        }
+        phase.method = phase.owned.get();
+        if (phase.method->name() != method.name()) {
+            throw SceneError("[[stage]] " + std::to_string(k) + ": the stage's method is " +
+                             phase.method->name() + ", the run's " + method.name());
+        }
+        phase.boundary = std::make_unique<BoundaryMotion<D>>(*phase.scene);
+        phase.measurements = std::make_unique<Measurements<D>>(*phase.scene);
+        check_same_series(k, phases[0].boundary->series_names(), phase.boundary->series_names());
+        check_same_series(k, phases[0].measurements->series_names(),
+                          phase.measurements->series_names());
+        check_same_series(k, method.series_names(), phase.method->series_names());
+        phase.first_instant = stage.instant;
+        phases.push_back(std::move(phase));
+    }
+    return phases;
+}
+
+// The stage whose scene holds at `time`: the last that starts at or before it.
+template <int D>
+std::size_t phase_at(const Scene<D>& scene, double time) {
+    std::size_t p = 0;
+    while (p < scene.stages.size() && scene.stages[p].start <= time) {
+        ++p;
+    }
+    return p;
+}
+
 } // namespace
 
 template <int D>
@@ -83,6 +166,8 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     state.time = 0.0;
     summary.method = method.name();
     summary.grains = scene.grain_count();
+    std::vector<Phase<D>> phases = make_phases(scene, method, options);
+    std::size_t phase = 0;
     // A continued run (core/continuation.hpp) starts from its frame, restored before the output
     // file is created, so that a bad `from` leaves no file behind.
     const bool continued = !scene.from.empty();
@@ -97,17 +182,21 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
         Continuation<D> c = read_continuation<D>(scene, method.name());
         state = std::move(c.state);
         continued_frame = c.frame;
-        method.restore(state, c.history);
+        // A frame at a stage's start is the last of the stage before: the stage is entered here.
+        const double slack = 1e-9 * scene.output_interval;
+        phase = phase_at(scene, state.time + slack);
+        if (phase > 0 && std::abs(state.time - scene.stages[phase - 1].start) <= slack) {
+            phases[phase].boundary->enter_stage(state);
+        }
+        phases[phase].method->restore(state, c.history);
         summary.simulated_time = state.time;
     }
 
     // Series: the common observables, the boundary's (core/boundary_motion.hpp), the
-    // measurements (core/measurements.hpp), the method's.
+    // measurements (core/measurements.hpp), the method's; the same in every stage.
     const std::vector<std::string> common = common_series_names<D>();
-    const BoundaryMotion<D> boundary(scene);
-    const std::vector<std::string> boundary_names = boundary.series_names();
-    Measurements<D> measurements(scene);
-    const std::vector<std::string> measured = measurements.series_names();
+    const std::vector<std::string> boundary_names = phases[0].boundary->series_names();
+    const std::vector<std::string> measured = phases[0].measurements->series_names();
     const std::vector<std::string> own = method.series_names();
     std::vector<std::string> names = common;
     names.insert(names.end(), boundary_names.begin(), boundary_names.end());
@@ -122,19 +211,22 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     if (!options.output.empty()) {
         writer = std::make_unique<RunWriter<D>>(options.output, scene, method.name(), names);
         std::vector<typename RunWriter<D>::TensorSeries> tensors;
-        for (const auto& t : measurements.tensor_series()) {
+        for (const auto& t : phases[0].measurements->tensor_series()) {
             tensors.push_back({t.name, measured_first + t.first});
         }
         writer->add_tensor_series(tensors);
         if (continued) {
             writer->set_origin(scene.from, continued_frame, state.time);
         }
-        if (measurements.has_profiles()) {
-            writer->add_profiles(measurements.layer_count(), measurements.axis());
+        if (phases[0].measurements->has_profiles()) {
+            writer->add_profiles(phases[0].measurements->layer_count(),
+                                 phases[0].measurements->axis());
         }
     }
-    method.set_progress(options.progress);
-    method.set_stop(options.stop);
+    for (Phase<D>& p : phases) {
+        p.method->set_progress(options.progress);
+        p.method->set_stop(options.stop);
+    }
     auto stop_value = [&] {
         return options.stop == nullptr ? 0 : options.stop->load(std::memory_order_relaxed);
     };
@@ -146,32 +238,35 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
     // check: the common series must be finite too (a velocity of 1e154 is finite, its kinetic
     // energy is not); not checked when the last good state of a failed run is recorded.
     auto record = [&](bool check) {
-        common_series_values<D>(scene, state, std::span<double>(row.data(), common.size()));
+        Method<D>& current = *phases[phase].method;
+        Measurements<D>& measuring = *phases[phase].measurements;
+        common_series_values<D>(*phases[phase].scene, state,
+                                std::span<double>(row.data(), common.size()));
         for (std::size_t k = 0; check && k < common.size(); ++k) {
             if (!std::isfinite(row[k])) {
                 throw RunFailure(
-                    method.name() + " diverged: " + common[k] + " = " + six_digits(row[k]) +
+                    current.name() + " diverged: " + common[k] + " = " + six_digits(row[k]) +
                     " at t = " + six_digits(state.time) +
                     " (the last good frame is t = " + six_digits(summary.simulated_time) + ")");
             }
         }
-        boundary.series_values(
+        phases[phase].boundary->series_values(
             state, std::span<double>(row.data() + common.size(), boundary_names.size()));
-        method.series_values(std::span<double>(row.data() + own_first, own.size()));
-        method.contacts(state, contacts);
-        measurements.measure(state, contacts,
-                             std::span<double>(row.data() + measured_first, measured.size()));
-        method.grain_counts(counts);
+        current.series_values(std::span<double>(row.data() + own_first, own.size()));
+        current.contacts(state, contacts);
+        measuring.measure(state, contacts,
+                          std::span<double>(row.data() + measured_first, measured.size()));
+        current.grain_counts(counts);
         if (writer) {
             // The history of a failed run's last state is not one its steps would continue.
             if (check) {
-                method.history(state, history);
+                current.history(state, history);
             } else {
                 history.clear();
             }
             writer->write_frame(state, contacts, counts, history);
-            if (measurements.has_profiles()) {
-                writer->append_profiles(state.time, measurements.profiles());
+            if (measuring.has_profiles()) {
+                writer->append_profiles(state.time, measuring.profiles());
             }
             writer->append_series(state.time, row);
         }
@@ -194,6 +289,23 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
             method.start(state);
             record(true);
         }
+        // After the frame of a stage's start: the next stage's method goes on from the history
+        // of the one before (core/method.hpp restore), or from the state if it keeps none.
+        MethodHistory handed;
+        const auto next_stage = [&](std::size_t k) {
+            if (phase + 1 >= phases.size() || phases[phase + 1].first_instant != k) {
+                return;
+            }
+            phases[phase].method->history(state, handed);
+            ++phase;
+            phases[phase].boundary->enter_stage(state);
+            if (handed.empty()) {
+                phases[phase].method->start(state);
+            } else {
+                phases[phase].method->restore(state, handed);
+            }
+        };
+
         const double last = output_instant(instants - 1, scene.duration, scene.output_interval);
         for (std::size_t k = first; k < instants; ++k) {
             if (stop_value() != 0) {
@@ -201,11 +313,15 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
                 break;
             }
             const double before = state.time;
-            method.advance(state, output_instant(k, scene.duration, scene.output_interval));
+            phases[phase].method->advance(state,
+                                          output_instant(k, scene.duration, scene.output_interval));
             check_finite<D>(state, method.name(), summary.simulated_time);
             // A method stopped before its first step of the interval has nothing new to record.
             if (state.time != before || stop_value() == 0) {
                 record(true);
+                if (stop_value() == 0) {
+                    next_stage(k);
+                }
             }
             if (options.progress) {
                 options.progress(state.time);
@@ -227,8 +343,12 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
             writer->finish(std::string("failed: ") + failure.what());
         }
     }
-    summary.steps = method.steps();
-    summary.warnings = method.warnings();
+    for (const Phase<D>& p : phases) {
+        summary.steps += p.method->steps();
+        for (const std::string& w : p.method->warnings()) {
+            summary.warnings.push_back(w);
+        }
+    }
     summary.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
     return result;

@@ -13,6 +13,15 @@
 // RunFailure of the driver's own, whatever the method: it is not written, so the file ends on
 // the last finite frame.
 //
+// Stages (a scene's [[stage]] tables, core/scene_stages.hpp): after the frame of a stage's start
+// t_k is recorded, the driver takes the method's history (Method::history), builds the method
+// anew from the stage's scene (RunOptions::make_method) and restores it from that history in
+// place of start(), as a run continued from that frame with the stage's scene would
+// (core/continuation.hpp): the state carries over, the frame at t_k is the last of the stage
+// before. A method that keeps no history (free) is started on the state instead. The series are
+// the same in every stage (a stage that changes them is a SceneError before the file is
+// created), as is the method. A continued run whose frame lies in stage s goes on in stage s.
+//
 // A stop flag set from outside (a signal handler sets it to the signal's number) ends the run
 // early: the frame being written is finished, the method returns from advance() within a step
 // (md, cd) or 1024 events (ed), the state it reached is written as a last frame (its time is
@@ -25,15 +34,23 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace grains {
 
+template <int D>
+using MethodMaker = std::function<std::unique_ptr<Method<D>>(const Scene<D>&)>;
+
 struct RunOptions {
     std::filesystem::path output;              // HDF5 file; empty: nothing written
     std::function<void(double time)> progress; // called by the method while advancing
     const std::atomic<int>* stop = nullptr;    // nonzero: stop (see above); nullptr: never
+    // The run's method built from a stage's scene (solvers/registry.hpp make_method): needed by
+    // scenes with stages only.
+    MethodMaker<2> make_method_2d = {};
+    MethodMaker<3> make_method_3d = {};
 };
 
 struct RunSummary {

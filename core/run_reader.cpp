@@ -81,6 +81,10 @@ RunReader::RunReader(const std::filesystem::path& file) : path_(file) {
     if (hdf5::attribute_exists(root, "from")) {
         from_ = hdf5::read_string_attribute(root, "from", path_);
     }
+    if (hdf5::attribute_exists(root, "stage_start")) {
+        stage_start_ = hdf5::read_double_array_attribute(root, "stage_start", path_);
+        stage_set_ = hdf5::read_string_array_attribute(root, "stage_set", path_);
+    }
     seed_ = hdf5::read_unsigned_attribute(root, "seed", path_);
     grains_ = nonnegative(hdf5::read_integer_attribute(root, "grains", path_), "grains", path_);
     walls_ = nonnegative(hdf5::read_integer_attribute(root, "walls", path_), "walls", path_);

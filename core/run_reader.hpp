@@ -45,6 +45,9 @@ class RunReader {
     const std::string& version() const { return version_; }
     // The run file this run continued (root attribute `from`), empty if none.
     const std::string& from() const { return from_; }
+    // A staged run's stages 1, 2, …: their starts and overrides (one a line); empty if none.
+    const std::vector<double>& stage_start() const { return stage_start_; }
+    const std::vector<std::string>& stage_set() const { return stage_set_; }
     const std::string& status() const {
         return status_;
     } // "running", "completed", "interrupted", "failed: …"
@@ -95,6 +98,8 @@ class RunReader {
     std::string overrides_;
     std::string version_;
     std::string from_;
+    std::vector<double> stage_start_;
+    std::vector<std::string> stage_set_;
     std::string status_;
     std::uint64_t seed_ = 0;
     std::size_t grains_ = 0;

@@ -288,6 +288,22 @@ RunWriter<D>::RunWriter(const std::filesystem::path& file, const Scene<D>& scene
     hdf5::write_integer_attribute(root, "grains", static_cast<std::int64_t>(grains_), path_);
     hdf5::write_integer_attribute(root, "walls", static_cast<std::int64_t>(walls_), path_);
     hdf5::write_attribute(root, "status", "running", path_);
+    if (!scene.stages.empty()) {
+        // Stage k (1, 2, …) starts at stage_start[k − 1] with the overrides stage_set[k − 1],
+        // one a line (docs/output.md).
+        std::vector<double> starts;
+        std::vector<std::string> sets;
+        for (const SceneStage<D>& stage : scene.stages) {
+            starts.push_back(stage.start);
+            std::string set;
+            for (const std::string& o : stage.set) {
+                set += (set.empty() ? "" : "\n") + o;
+            }
+            sets.push_back(set);
+        }
+        hdf5::write_attribute(root, "stage_start", std::span<const double>(starts), path_);
+        hdf5::write_attribute(root, "stage_set", std::span<const std::string>(sets), path_);
+    }
 
     frame_dataset_creation_ = hdf5::property_list(H5P_DATASET_CREATE, path_);
     const hid_t dcpl = frame_dataset_creation_.get();

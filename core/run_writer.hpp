@@ -2,7 +2,8 @@
 // RunWriter<D>: writes one run to an HDF5 file, in the layout of docs/output.md:
 //
 //   /            attributes layout, method, dimension, scene, version, seed, grains, walls, status
-//                (and from, from_frame, from_time for a continued run: set_origin)
+//                (and from, from_frame, from_time for a continued run: set_origin; stage_start,
+//                stage_set for a scene with stages)
 //   /grains/     diameter, density, mass, inertia                              (n)
 //   /walls/      normal, velocity, point (at t = 0)                            (walls × D)
 //   /box         attributes lower, upper (D), periodic (D, int32)

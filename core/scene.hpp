@@ -8,6 +8,7 @@
 #include "core/state.hpp"
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -116,6 +117,20 @@ struct GeneratedGrains {
 };
 
 template <int D>
+struct Scene;
+
+// A `[[stage]]` table (docs/scene-file.md): from the output instant `start` on, the run goes on
+// under `scene`, the scene file read with the overrides of this stage and of every stage before
+// it; the state carries over.
+template <int D>
+struct SceneStage {
+    double start = 0.0;                    // the output instant t_k the stage begins at
+    std::size_t instant = 0;               // its k
+    std::vector<std::string> set;          // its overrides, `--set` syntax
+    std::shared_ptr<const Scene<D>> scene; // null in a stage's own scene
+};
+
+template <int D>
 struct Scene {
     static constexpr int dimension = D;
 
@@ -146,6 +161,9 @@ struct Scene {
     // (−1: its last), the path resolved against the scene file's directory; empty: none.
     std::string from;
     std::int64_t from_frame = -1;
+
+    // Stages 1, 2, … ([[stage]] tables); this scene is stage 0, from t = 0 to the first start.
+    std::vector<SceneStage<D>> stages;
 
     // Provenance: the scene file's text (stored in every output file) and its name.
     std::string source_name;

@@ -4,6 +4,7 @@
 #include "core/scene_generators.hpp"
 #include "core/scene_limits.hpp"
 #include "core/scene_overrides.hpp"
+#include "core/scene_stages.hpp"
 #include "core/toml_fields.hpp"
 
 #include <toml++/toml.h>
@@ -702,16 +703,38 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
     check_bodies_have_grains<D>(scene, body_tables, path);
     check_periodic_lengths<D>(scene, box_table, path);
     read_methods<D>(scene, top, path, text);
+    read_stage_tables<D>(scene, table_array(top, "stage"), path, text);
     top.finish();
     validate(scene);
     return scene;
 }
 
-} // namespace
+// The document of `text` with `overrides` applied, read; with its stages' scenes when
+// `with_stages` (a stage's own scene is read without: its stages are the base's).
+AnyScene read_document(std::string_view text, const std::string& path,
+                       std::span<const std::string> overrides, bool with_stages);
 
-AnyScene read_scene_text(std::string_view text, std::string_view source_name,
-                         std::span<const std::string> overrides) {
-    const std::string path(source_name);
+template <int D>
+void read_stage_scenes(Scene<D>& scene) {
+    for (std::size_t s = 0; s < scene.stages.size(); ++s) {
+        const std::size_t k = s + 1;
+        const std::vector<std::string> overrides = stage_overrides(scene, k);
+        std::shared_ptr<Scene<D>> stage;
+        try {
+            stage = std::make_shared<Scene<D>>(std::get<Scene<D>>(
+                read_document(scene.source_text, scene.source_name, overrides, false)));
+        } catch (const SceneError& e) {
+            throw SceneError(stage_message(k, e.what()));
+        }
+        check_stage(scene, *stage, k);
+        carry_imposed_motion(s == 0 ? scene : *scene.stages[s - 1].scene, *stage,
+                             scene.stages[s].start);
+        scene.stages[s].scene = std::move(stage);
+    }
+}
+
+AnyScene read_document(std::string_view text, const std::string& path,
+                       std::span<const std::string> overrides, bool with_stages) {
     check_nesting(text, path);
     toml::table doc;
     try {
@@ -726,9 +749,24 @@ AnyScene read_scene_text(std::string_view text, std::string_view source_name,
     TomlFields top(doc, "", path, text);
     const int dimension = static_cast<int>(top.integer("dimension", 2, 3));
     if (dimension == 2) {
-        return read_scene<2>(top, path, text, overrides);
+        Scene<2> scene = read_scene<2>(top, path, text, overrides);
+        if (with_stages) {
+            read_stage_scenes(scene);
+        }
+        return scene;
     }
-    return read_scene<3>(top, path, text, overrides);
+    Scene<3> scene = read_scene<3>(top, path, text, overrides);
+    if (with_stages) {
+        read_stage_scenes(scene);
+    }
+    return scene;
+}
+
+} // namespace
+
+AnyScene read_scene_text(std::string_view text, std::string_view source_name,
+                         std::span<const std::string> overrides) {
+    return read_document(text, std::string(source_name), overrides, true);
 }
 
 AnyScene read_scene_file(const std::filesystem::path& path,

@@ -88,6 +88,11 @@ std::string describe_timestep(const std::string& name, const Scene<D>& scene) {
     return "unknown method";
 }
 
+void set_stage_methods(RunOptions& options, const std::string& name) {
+    options.make_method_2d = [name](const Scene<2>& scene) { return make_method<2>(name, scene); };
+    options.make_method_3d = [name](const Scene<3>& scene) { return make_method<3>(name, scene); };
+}
+
 template std::unique_ptr<Method<2>> make_method<2>(const std::string&, const Scene<2>&);
 template std::unique_ptr<Method<3>> make_method<3>(const std::string&, const Scene<3>&);
 template std::string cannot_run<2>(const std::string&, const Scene<2>&);

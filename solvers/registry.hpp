@@ -1,6 +1,7 @@
 #pragma once
 // The methods a scene can be run with, by name: what `grains run --method NAME` builds.
 #include "core/method.hpp"
+#include "core/run_loop.hpp"
 
 #include <memory>
 #include <string>
@@ -18,6 +19,10 @@ std::string method_summary(const std::string& name);
 // cannot run (with the reason).
 template <int D>
 std::unique_ptr<Method<D>> make_method(const std::string& name, const Scene<D>& scene);
+
+// Sets options.make_method_2d and _3d to make_method(name, …): what a run of a scene with
+// [[stage]] tables builds each stage's method with (core/run_loop.hpp).
+void set_stage_methods(RunOptions& options, const std::string& name);
 
 // Why the method cannot run this scene, or an empty string if it can as far as is known before
 // running: the SceneError message of a scene the method refuses (make_method), or the method's

@@ -66,6 +66,7 @@ int run_scene(const Scene<D>& scene, const std::string& method_name,
     options.output = output;
     options.progress = [&progress](double t) { progress.update(t); };
     options.stop = &install_interrupt_handlers();
+    set_stage_methods(options, method_name);
     RunResult<D> result = run<D>(scene, *method, options);
     progress.finish();
     print_summary<D>(scene, *method, result, output, out);

@@ -137,6 +137,7 @@ Outcome run_one(const Scene<D>& scene, const std::string& name, const std::files
     options.output = file;
     options.progress = [&progress](double t) { progress.update(t); };
     options.stop = &install_interrupt_handlers();
+    set_stage_methods(options, name);
     RunResult<D> result = run<D>(scene, *method, options);
     progress.finish();
     o.ran = true;

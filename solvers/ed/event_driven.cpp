@@ -17,6 +17,13 @@ EventDriven<D>::EventDriven(const Scene<D>& scene)
     if (!refused.empty()) {
         throw SceneError(refused);
     }
+    // A stage goes on from the method's history (core/run_loop.hpp), and ed keeps its event
+    // calendar and collision counters in none: a stage would restart them, not continue them.
+    if (!scene.stages.empty()) {
+        throw SceneError("ed does not run scenes with [[stage]] tables (its event calendar is "
+                         "not carried from one stage to the next): use md or cd, or run each "
+                         "stage as its own run");
+    }
     // The engine's constructor refuses what ed does not run (servo axes, rough collisions with a
     // partly massive body).
     if (scene.box.defined) {
