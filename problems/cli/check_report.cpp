@@ -118,6 +118,14 @@ int report(const Scene<D>& scene, std::ostream& out) {
     row(out, "duration",
         g(scene.duration) + ", output every " + g(scene.output_interval) + " (" + g(frames) +
             " frames)");
+    for (std::size_t k = 1; k <= scene.stages.size(); ++k) {
+        const SceneStage<D>& stage = scene.stages[k - 1];
+        std::string set;
+        for (const std::string& o : stage.set) {
+            set += (set.empty() ? "" : ", ") + o;
+        }
+        row(out, "stage " + std::to_string(k), "from t = " + g(stage.start) + ": " + set);
+    }
     if (frames > 1e5) {
         warnings.push_back("more than 100000 output frames: the output file will be large");
     }

@@ -8,6 +8,7 @@
 #include "core/scene_reader.hpp"
 #include "solvers/registry.hpp"
 #include "tests/support/same_bits.hpp"
+#include "tests/support/walled_pack.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -69,34 +70,7 @@ initial_mean_flow = true
 // (diameter 1) for md, falling into contact (0.95) for cd, whose solver converges slowly on a
 // pressed square lattice.
 std::string walls_scene(double diameter = 1.0) {
-    const std::string s = R"(dimension = 2
-duration = 0.2
-output_interval = 0.02
-gravity = [0, -9.81]
-[law]
-kn = 1e4
-friction = 0.4
-restitution = 0.3
-[md]
-allow_initial_overlap = true
-[cd]
-timestep = 4e-3
-tolerance = 1e-8
-initial_overlap = 0.1
-[box]
-lower = [0, -1]
-upper = [6, 8]
-periodic = [true, false]
-[[wall]]
-point = [0, 0]
-normal = [0, 1]
-[[wall]]
-point = [0, 6.4]
-normal = [0, -1]
-pressure = 2
-servo_gain = 50
-)";
-    return s + restart_grains(0.5, diameter);
+    return test::walled_pack(6, 8, 6.4) + restart_grains(0.5, diameter);
 }
 
 // The pack of walls_scene() under a massive rough lid (a rigid body of 6 glued grains, pressed

@@ -10,6 +10,7 @@
 #include "core/scene_reader.hpp"
 #include "solvers/registry.hpp"
 #include "tests/support/same_bits.hpp"
+#include "tests/support/walled_pack.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -30,37 +31,11 @@ std::filesystem::path stages_dir() {
 }
 
 // 5 × 4 grains of diameters 0.95 … 0.99 on a square lattice of spacing 1 between a floor and a
-// servo-controlled lid, periodic along x, under gravity: falling into lasting, sliding contacts.
+// servo-controlled lid (tests/support/walled_pack.hpp): falling into lasting, sliding contacts.
 std::string staged_pack(const std::string& stages) {
     std::ostringstream s;
     s.precision(17);
-    s << R"(dimension = 2
-duration = 0.2
-output_interval = 0.02
-gravity = [0, -9.81]
-[law]
-kn = 1e4
-friction = 0.4
-restitution = 0.3
-[md]
-allow_initial_overlap = true
-[cd]
-timestep = 4e-3
-tolerance = 1e-8
-initial_overlap = 0.1
-[box]
-lower = [0, -1]
-upper = [5, 7]
-periodic = [true, false]
-[[wall]]
-point = [0, 0]
-normal = [0, 1]
-[[wall]]
-point = [0, 4.4]
-normal = [0, -1]
-pressure = 2
-servo_gain = 50
-)";
+    s << test::walled_pack(5, 7, 4.4);
     for (int a = 0; a < 4; ++a) {
         for (int b = 0; b < 5; ++b) {
             const int k = 5 * a + b;
