@@ -2,8 +2,8 @@
 // bit for bit, its first stage followed by a run continued (`from`) with the next stage's
 // overrides, for md (its tangential springs) and cd (its warm start); a continued staged run is
 // the uninterrupted one; what a stage changes acts from its start on (a tilted gravity, a lower
-// friction, a wall's velocity, a cell's shear rate); and every bad stage is a SceneError naming
-// the stage.
+// friction, a wall's and a body's velocity, a cell's shear rate); and every bad stage is a
+// SceneError naming the stage.
 #include "core/errors.hpp"
 #include "core/run_loop.hpp"
 #include "core/run_reader.hpp"
@@ -13,6 +13,8 @@
 #include "tests/support/walled_pack.hpp"
 
 #include <catch2/catch.hpp>
+
+#include <omp.h>
 
 #include <cmath>
 #include <filesystem>
@@ -125,6 +127,13 @@ TEST_CASE("md: a staged run is its first stage then a run continued with the nex
           "overrides, bit for bit",
           "[solvers][stages]") {
     check_staged_is_continued("md");
+    // With 2 threads, the same bits.
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(2);
+    const std::filesystem::path two = stages_dir() / "md_staged_2.h5";
+    staged_run(staged_scene(staged_pack(pack_stage), "md_staged_2.toml"), "md", two);
+    omp_set_num_threads(saved);
+    same_run_from(RunReader(stages_dir() / "md_staged.h5"), 0, RunReader(two), "2 threads");
 }
 
 TEST_CASE("cd: a staged run carries the warm start: the solver's iterations after the stage's "
@@ -248,8 +257,8 @@ set = ["wall.0.velocity=[0.0, -0.25]"]
 
 } // namespace
 
-TEST_CASE("a wall's velocity and a cell's shear rate changed at a stage show in the boundary "
-          "series from the stage's start",
+TEST_CASE("a wall's and a body's velocity and a cell's shear rate changed at a stage show in "
+          "the boundary series from the stage's start",
           "[solvers][stages]") {
     const std::string wall = moving_wall_scene();
     const std::filesystem::path dir = stages_dir();
@@ -264,6 +273,37 @@ TEST_CASE("a wall's velocity and a cell's shear rate changed at a stage show in 
         }
         for (std::size_t f = 5; f <= 10; ++f) {
             CHECK(h[f] == Approx(0.2 - 0.25 * 0.1 * static_cast<double>(f - 4)).margin(1e-12));
+        }
+    }
+    // A rigid body of one glued grain dragged at 0.5 along x, reversed at t = 0.4.
+    const std::string body = R"(dimension = 2
+duration = 1
+output_interval = 0.1
+[law]
+kn = 1e4
+[cd]
+timestep = 0.01
+[[body]]
+velocity = [0.5, 0]
+[[grain]]
+position = [0, 0]
+diameter = 1
+density = 1
+body = 0
+[[stage]]
+start = 0.4
+set = ["body.0.velocity=[-0.25, 0.0]"]
+)";
+    for (const std::string method : {"md", "cd", "free"}) {
+        INFO(method << ", body");
+        const std::filesystem::path output = dir / ("body_" + method + ".h5");
+        staged_run(staged_scene(body, "body.toml"), method, output);
+        const std::vector<double> x = RunReader(output).read_series("body_0_displacement_x");
+        REQUIRE(x.size() == 11);
+        for (std::size_t f = 0; f <= 10; ++f) {
+            const double expected =
+                f <= 4 ? 0.05 * static_cast<double>(f) : 0.2 - 0.025 * static_cast<double>(f - 4);
+            CHECK(x[f] == Approx(expected).margin(1e-12));
         }
     }
     const std::string cell = R"(dimension = 2
