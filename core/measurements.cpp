@@ -285,7 +285,7 @@ template <int D>
 Vec<D> Measurements<D>::flow_of(const State<D>& state, std::size_t i) const {
     switch (flow_) {
     case Flow::affine:
-        return state.cell.affine_velocity(state.position[i]);
+        return state.cell.affine_velocity(state.position[i]) + uniform_flow_;
     case Flow::uniform:
         return uniform_flow_;
     case Flow::layers: {
@@ -297,18 +297,33 @@ Vec<D> Measurements<D>::flow_of(const State<D>& state, std::size_t i) const {
     return Vec<D>::Zero();
 }
 
-// The mean flow: the cell's affine field when the cell moves; the mean velocity of the region's
-// free grains in a periodic cell at rest; layer means across a bounded gap (walls driving a
-// shear, a flow down an incline), over `layers` layers of [lower, upper).
+// The mean flow: the cell's affine field (with the grains' mean velocity about it) when the cell
+// moves; the mean velocity of the region's free grains in a periodic cell at rest; layer means
+// across a bounded gap (walls driving a shear, a flow down an incline), over `layers` layers of
+// [lower, upper).
 template <int D>
 void Measurements<D>::mean_flow(const State<D>& state, double lower, double upper,
                                 std::size_t layers) {
     const Cell<D>& cell = state.cell;
+    const std::size_t n = scene_.grain_count();
     if (cell.sheared() || cell.length_rate != Vec<D>::Zero()) {
+        // The affine field plus the grains' mean velocity relative to it: a periodic cell has
+        // no wall to hold the assembly, whose centre of mass may drift (a Lees–Edwards cell
+        // turns a drift across the gradient axis into a mean velocity along the flow growing
+        // as γ̇ w t, wraps adding ±γ̇ L_1 more often through one face); δv is about the flow.
         flow_ = Flow::affine;
+        Vec<D> p = Vec<D>::Zero();
+        double mass = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!scene_.boundary_grain(i)) {
+                p += scene_.grains.mass[i] *
+                     (state.velocity[i] - cell.affine_velocity(state.position[i]));
+                mass += scene_.grains.mass[i];
+            }
+        }
+        uniform_flow_ = mass > 0.0 ? Vec<D>(p / mass) : Vec<D>::Zero();
         return;
     }
-    const std::size_t n = scene_.grain_count();
     const int g = axis_;
     if (region_.periodic_axis) {
         flow_ = Flow::uniform;
