@@ -36,7 +36,8 @@ class BoundaryMotion {
     // At the start of a stage whose scene this is (core/run_loop.hpp): the cell's imposed rates
     // become the stage's — its shear rate γ̇, and L̇_a = ε̇_a L_a(0) on strain-rate axes (the
     // [cell] law L(t) = L(0)(1 + ε̇ t), L(0) the scene's cell, as resume() gives a continued
-    // run); stress axes follow their new target from the next step on. Walls and bodies read their drives from the scene at every step.
+    // run); stress axes follow their new target from the next step on. Walls and bodies read their
+    // drives from the scene at every step.
     void enter_stage(State<D>& state) const;
 
     // A run continued from a frame (Method::restore, or a stage of the scene) whose drive may
