@@ -158,29 +158,32 @@ ContactTurnover ContactNetwork<D>::update(std::span<const ContactKey> keys) {
     force_.resize(span);
     history_.resize(span);
     status_.resize(span);
+    normal_.resize(span);
     Vec<D>* force = force_.data();
     Vec<D>* history = history_.data();
     ContactStatus* status = status_.data();
+    Vec<D>* normal = normal_.data();
     carry_in_place(
         previous_,
         [=](std::size_t c, std::size_t p) {
             force[c] = force[p];
             history[c] = history[p];
             status[c] = status[p];
+            normal[c] = normal[p];
         },
         [=](std::size_t c) {
             force[c] = Vec<D>::Zero();
             history[c] = Vec<D>::Zero();
             status[c] = ContactStatus::open;
+            normal[c] = Vec<D>::Constant(unmeasured);
         });
     force_.resize(m);
     history_.resize(m);
     status_.resize(m);
-
-    // The geometry is measured anew after every update; until then it reads as NaN.
     normal_.resize(m);
+
+    // The gap is measured anew after every update; until then it reads as NaN.
     gap_.resize(m);
-    std::fill(normal_.begin(), normal_.end(), Vec<D>::Constant(unmeasured));
     std::fill(gap_.begin(), gap_.end(), unmeasured);
 
     previous_size_ = old_m;

@@ -6,7 +6,7 @@
 // (a grain) and body keys()[c].j (a grain j > i, or wall w numbered n + w, core/index.hpp).
 // Its data lives in flat arrays addressed by c (structure of arrays), in two groups:
 //
-//   geometry, measured by the method after every update (NaN until then):
+//   geometry, measured by the contact-geometry stage (core/contact_geometry.hpp):
 //   normal(c)              unit normal n, from body i towards body j        (contacts × D)
 //   gap(c)                 signed gap g: < 0 is an overlap                    (contacts)
 //   state, carried from one update to the next:
@@ -15,9 +15,11 @@
 //   tangential_history(c)  tangential spring or displacement ξ               (contacts × D)
 //   status(c)              open, sticking or sliding                          (contacts)
 //
-// The geometry is not carried: every method measures the new list before using it, and moving
-// it would double the memory traffic of an update (docs/performance.md). The tangential history
-// needs only the new normal (projection onto the new tangent plane), not the old one.
+// The normal is carried too, with NaN for a new contact: the tangential spring is transported
+// from the plane of the previous evaluation's normal to the new one (laws/tangential_history.hpp),
+// so a method reads the old normal before the stage overwrites it. The gap is not carried (NaN
+// after an update until measured): nothing needs the old one, and moving it would add to the
+// memory traffic of an update (docs/performance.md).
 // The keys are kept sorted by (i, j, image) (core/contact_key.hpp), so the graph is an index
 // over these arrays, not a heap of small objects.
 //

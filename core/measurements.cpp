@@ -1,5 +1,6 @@
 #include "core/measurements.hpp"
 
+#include "core/contact_geometry.hpp"
 #include "core/errors.hpp"
 #include "core/frame_network.hpp"
 #include "core/number_text.hpp"
@@ -525,8 +526,8 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         const double gap_c = contacts.gap.empty() ? 0.0 : contacts.gap[c];
         const double ri = 0.5 * scene_.grains.diameter[i];
         const bool wall = j >= n;
-        const double length = wall ? ri + gap_c : ri + 0.5 * scene_.grains.diameter[j] + gap_c;
-        const Vec<D> branch = length * normal;
+        const Vec<D> branch =
+            branch_vector<D>(normal, gap_c, ri, wall ? 0.0 : 0.5 * scene_.grains.diameter[j]);
         const double y0 = state.position[i][g], y1 = y0 + branch[g];
         const double w = region_.periodic_axis ? 1.0 : segment_fraction(y0, y1, lo, hi);
         const Tensor<D> fl = force * branch.transpose();

@@ -2,6 +2,7 @@
 
 #include "core/boundary_motion.hpp"
 #include "core/contact_components.hpp"
+#include "core/contact_geometry_stage.hpp"
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
 #include "core/number_text.hpp"
@@ -271,8 +272,8 @@ void ContactDynamics<D>::depart_contacts(std::span<const ContactKey> old_keys) {
         }
         departed_key_.push_back(old_keys[c]);
         departed_impulse_.push_back(impulse_[c]);
-        departed_normal_.push_back(gap_normal_[c]);
-        departed_gap_.push_back(gap_[c]);
+        departed_normal_.push_back(old_normal_[c]);
+        departed_gap_.push_back(old_gap_[c]);
     }
 }
 
@@ -294,8 +295,10 @@ template <int D>
 void ContactDynamics<D>::step(State<D>& state, double time) {
     const std::size_t n = state.size();
     if (list_.stale(max_displacement2_, state)) {
-        const std::span<const ContactKey> keys = list_.network().keys();
-        old_keys_.assign(keys.begin(), keys.end());
+        const ContactNetwork<D>& network = list_.network();
+        old_keys_.assign(network.keys().begin(), network.keys().end());
+        old_normal_.assign(network.normal().begin(), network.normal().end());
+        old_gap_.assign(network.gap().begin(), network.gap().end());
         rebuild(state);
         list_.network().carry(percussion_, Vec<D>(Vec<D>::Zero()));
         depart_contacts(old_keys_);
@@ -376,8 +379,8 @@ template <int D>
 bool ContactDynamics<D>::contact_percussion(std::size_t c, Vec<D>& percussion) const {
     // The impulse of the last step at candidate c, F_cᵀ r_c exerted by grain i on body j (r_N
     // less F_0 Δt on a cohesive contact), in the frame of its normal at x_k.
-    const bool cohesive =
-        cohesion_range_ > 0.0 && gap_.size() == active_.size() && gap_[c] < cohesion_range_;
+    const std::span<const double> gap = list_.network().gap();
+    const bool cohesive = cohesion_range_ > 0.0 && c < gap.size() && gap[c] < cohesion_range_;
     if (active_[c] < 0 && !cohesive) {
         return false;
     }
@@ -385,7 +388,7 @@ bool ContactDynamics<D>::contact_percussion(std::size_t c, Vec<D>& percussion) c
     if (cohesive) {
         r[0] -= cohesion_percussion_;
     }
-    percussion = cd::contact_frame<D>(gap_normal_[c]).transpose() * r;
+    percussion = cd::contact_frame<D>(list_.network().normal()[c]).transpose() * r;
     return true;
 }
 
@@ -404,7 +407,7 @@ void ContactDynamics<D>::accumulate(std::size_t c, const Vec<D>& percussion) {
     if (grain_impulse_.empty()) {
         return;
     }
-    const Vec<D>& normal = gap_normal_[c];
+    const Vec<D>& normal = list_.network().normal()[c];
     if (in_body_[j]) {
         const Vec<D> arm = -0.5 * scene_.grains.diameter[j] * normal;
         grain_impulse_[j] += percussion;
@@ -424,18 +427,8 @@ Vec<D> ContactDynamics<D>::cell_normal_stress(const State<D>& state) const {
     // (ℓ = (g + r_i + r_j) n, the image's offset included), and the free grains' velocities at
     // t_{k+1} relative to the cell's mean flow.
     const std::size_t n = state.size();
-    const std::span<const ContactKey> keys = list_.network().keys();
-    const auto& d = scene_.grains.diameter;
-    Vec<D> sum = Vec<D>::Zero();
-    Vec<D> f;
-    for (std::size_t c = 0; c < active_.size(); ++c) {
-        const std::uint32_t j = list_.body[c];
-        if (j >= n || !contact_force(c, f)) {
-            continue;
-        }
-        const double distance = gap_[c] + 0.5 * (d[keys[c].i] + d[j]);
-        sum += f.cwiseProduct(distance * gap_normal_[c]);
-    }
+    Vec<D> sum = contact_stress_diagonal(
+        list_, scene_, [this](std::size_t c, Vec<D>& f) { return contact_force(c, f); });
     for (std::size_t i = 0; i < n; ++i) {
         if (problem_.inverse_mass[i] > 0.0) {
             const Vec<D> dv = state.velocity[i] - state.cell.affine_velocity(state.position[i]);
@@ -586,31 +579,24 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
     p.mu.clear();
     candidate_.clear();
     active_.assign(m, -1);
-    gap_.resize(m);
-    gap_normal_.resize(m);
 
-    // Pass 1: geometry at x_k, and the cohesive attractions F_0 Δt into the free velocities
-    // (whether or not the contact closes: the solver's unknown is then r_N + F_0 Δt).
-    for (std::size_t c = 0; c < m; ++c) {
+    // Pass 1: the geometry at x_k (core/contact_geometry.hpp), and the cohesive attractions
+    // F_0 Δt into the free velocities (whether or not the contact closes: the solver's unknown is
+    // then r_N + F_0 Δt).
+    measure_contact_geometry(list_, scene_, state, [&](std::uint32_t i) {
+        return GrainSphere<D>{state.position[i], 0.5 * scene_.grains.diameter[i]};
+    });
+    const std::span<const Vec<D>> normals = list_.network().normal();
+    const std::span<const double> gaps = list_.network().gap();
+    for (std::size_t c = 0; c < m && cohesion_range_ > 0.0; ++c) {
         const std::uint32_t i = keys[c].i, j = list_.body[c];
         const double ri = 0.5 * scene_.grains.diameter[i];
-        if (j < n) {
-            const double rj = 0.5 * scene_.grains.diameter[j];
-            const Vec<D> l = state.position[j] + list_.offset[list_.shift[c]] - state.position[i];
-            const double distance = l.norm();
-            gap_normal_[c] = l / distance;
-            gap_[c] = distance - ri - rj;
-        } else {
-            const Wall<D>& w = scene_.walls[j - n];
-            gap_[c] = (state.position[i] - state.wall_point[j - n]).dot(w.normal) - ri;
-            gap_normal_[c] = -w.normal;
-        }
-        if (cohesion_range_ > 0.0 && gap_[c] < cohesion_range_) {
-            const Vec<D> P = -cohesion_percussion_ * gap_normal_[c];
+        if (gaps[c] < cohesion_range_) {
+            const Vec<D> P = -cohesion_percussion_ * normals[c];
             const std::uint32_t a = node_[i];
             if (a < n) {
                 p.v_free[i] -= p.inverse_mass[i] * P;
-                p.w_free[i] -= p.inverse_inertia[i] * cross(Vec<D>(ri * gap_normal_[c]), P);
+                p.w_free[i] -= p.inverse_inertia[i] * cross(Vec<D>(ri * normals[c]), P);
             } else if (a != no_body) {
                 p.v_free[a] -= p.compliance[a - n] * P;
             }
@@ -618,7 +604,7 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
             if (b < n) {
                 const double rj = 0.5 * scene_.grains.diameter[j];
                 p.v_free[j] += p.inverse_mass[j] * P;
-                p.w_free[j] += p.inverse_inertia[j] * cross(Vec<D>(-rj * gap_normal_[c]), P);
+                p.w_free[j] += p.inverse_inertia[j] * cross(Vec<D>(-rj * normals[c]), P);
             } else if (b != no_body) {
                 p.v_free[b] += p.compliance[b - n] * P;
             }
@@ -646,7 +632,7 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
         for (std::size_t c = 0; c < m; ++c) {
             const std::uint32_t i = keys[c].i, j = list_.body[c];
             const bool wall = j >= n;
-            const Vec<D>& normal = gap_normal_[c];
+            const Vec<D>& normal = normals[c];
             const Vec<D> arm_i = 0.5 * scene_.grains.diameter[i] * normal;
             const Vec<D> arm_j =
                 wall ? Vec<D>(Vec<D>::Zero()) : Vec<D>(-0.5 * scene_.grains.diameter[j] * normal);
@@ -671,7 +657,7 @@ void ContactDynamics<D>::assemble(const State<D>& state) {
             // round-off size, either sign: the contact must carry its load, so the test has a
             // tolerance far below any physical gap.
             const double tolerance = activation_tolerance * scene_.grains.diameter[i];
-            if (!(gap_[c] + dt_ * normal.dot(approach) <= tolerance)) {
+            if (!(gaps[c] + dt_ * normal.dot(approach) <= tolerance)) {
                 continue;
             }
             active_[c] = static_cast<std::int32_t>(p.i.size());
@@ -879,7 +865,7 @@ void ContactDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) 
             engaged = true;
         }
         if (engaged) {
-            emit(keys[c], impulse, gap_normal_[c], gap_[c]);
+            emit(keys[c], impulse, list_.network().normal()[c], list_.network().gap()[c]);
         }
     }
     departed_below(nullptr);

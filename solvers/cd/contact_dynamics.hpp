@@ -110,8 +110,6 @@ class ContactDynamics final : public Method<D> {
     std::vector<Vec<D>> percussion_;       // (candidates) r of the last step, local frame
     std::vector<std::int32_t> active_;     // (candidates) problem index, or −1
     std::vector<std::uint32_t> candidate_; // (active) candidate index
-    std::vector<Vec<D>> gap_normal_;       // (candidates) scratch: normal at x_k
-    std::vector<double> gap_;              // (candidates) gap at x_k
     cd::BodyProblem<D> problem_;
     std::vector<Vec<D>> r_; // (active) percussions being solved
     std::vector<std::uint32_t> component_first_, component_contacts_;
@@ -140,13 +138,15 @@ class ContactDynamics final : public Method<D> {
     // left the list within the interval, by key, with their last normal and gap; per wall, and per
     // grain of a rigid body (force and torque about its centre). Divided by the time stepped,
     // interval_time_, at the frame.
-    std::vector<Vec<D>> impulse_;                // (candidates)
-    std::vector<std::uint8_t> engaged_;          // (candidates) 1: in a step's problem, or cohesive
-    std::vector<ContactKey> departed_key_;       // (departed)
-    std::vector<Vec<D>> departed_impulse_;       // (departed)
-    std::vector<Vec<D>> departed_normal_;        // (departed)
-    std::vector<double> departed_gap_;           // (departed)
-    std::vector<ContactKey> old_keys_;           // scratch: the keys before a rebuild
+    std::vector<Vec<D>> impulse_;          // (candidates)
+    std::vector<std::uint8_t> engaged_;    // (candidates) 1: in a step's problem, or cohesive
+    std::vector<ContactKey> departed_key_; // (departed)
+    std::vector<Vec<D>> departed_impulse_; // (departed)
+    std::vector<Vec<D>> departed_normal_;  // (departed)
+    std::vector<double> departed_gap_;     // (departed)
+    std::vector<ContactKey> old_keys_;     // scratch: the keys before a rebuild,
+    std::vector<Vec<D>> old_normal_;       // with the normals and gaps of their last step
+    std::vector<double> old_gap_;
     std::vector<std::uint8_t> survives_;         // scratch: (old candidates) kept by a rebuild
     std::vector<Vec<D>> wall_impulse_;           // (walls)
     std::vector<Vec<D>> grain_impulse_;          // (n) grains of rigid bodies

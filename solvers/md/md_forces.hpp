@@ -43,6 +43,7 @@
 // threads write the same memory (but for that flag, where they write the same value), and every
 // sum has the same order for any thread count. A pair that was open and stays open writes
 // nothing (most candidates of a Verlet list are such pairs).
+#include "core/contact_geometry_stage.hpp"
 #include "core/contact_network.hpp"
 #include "core/scene.hpp"
 #include "core/verlet_list.hpp"
@@ -106,7 +107,6 @@ struct MdContacts {
     std::vector<double> normal_stiffness;     // (m) Hertz k_c (unused by the linear law)
     std::vector<double> tangential_stiffness; // (m) Mindlin k_t,c (unused by the linear law)
     std::vector<double> cohesion;             // (m) γ √d* (empty without cohesion)
-    std::vector<Vec<D>> normal;               // (m) n of the last evaluation, carried
     std::vector<Spin<D>> torque_j;            // (m) τ_j of the last evaluation
     std::vector<double> overlap;              // (m) h of the last evaluation, carried (Hertz only)
     std::vector<double> inverse_reduced_mass; // (m) 1/m* (linear law only)
@@ -142,7 +142,8 @@ struct MdLoopArrays {
     Vec<D>* f_out;
     Vec<D>* history;
     ContactStatus* status;
-    Vec<D>* normal;
+    Vec<D>* normal; // the network's: n of the last evaluation, carried
+    double* gap;    // the network's: g = −h of the last evaluation of a touching contact
     Spin<D>* torque_j;
     const double* damping;
     const double* normal_stiffness;
@@ -165,9 +166,9 @@ struct MdLoopArrays {
           dissipated(grains.dissipated.data()), boundary_work(grains.boundary_work.data()),
           loaded_as_second(grains.loaded_as_second.data()), f_out(list.network().force().data()),
           history(list.network().tangential_history().data()),
-          status(list.network().status().data()), normal(contacts.normal.data()),
-          torque_j(contacts.torque_j.data()), damping(contacts.damping.data()),
-          normal_stiffness(contacts.normal_stiffness.data()),
+          status(list.network().status().data()), normal(list.network().normal().data()),
+          gap(list.network().gap().data()), torque_j(contacts.torque_j.data()),
+          damping(contacts.damping.data()), normal_stiffness(contacts.normal_stiffness.data()),
           tangential_stiffness(contacts.tangential_stiffness.data()),
           overlap(contacts.overlap.data()), cohesion(contacts.cohesion.data()),
           inverse_reduced_mass(contacts.inverse_reduced_mass.data()),
@@ -210,12 +211,12 @@ inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, 
         wj = wj_end = zero_spin<D>();
     }
     const double ai = si.radius - 0.5 * h;
-    const Vec<D> vci = bi.v + cross(bi.w, nrm) * ai; // v_i + ω_i × (a_i n)
-    const Vec<D> vcj = vj - cross(wj, nrm) * aj;     // v_j + ω_j × (−a_j n)
+    const Vec<D> vci = surface_point_velocity<D>(bi.v, bi.w, nrm, ai); // v_i + ω_i × (a_i n)
+    const Vec<D> vcj = surface_point_velocity<D>(vj, wj, nrm, -aj);    // v_j + ω_j × (−a_j n)
     const Vec<D> u = vcj - vci;
     const Vec<D> ut = u - u.dot(nrm) * nrm;
-    const Vec<D> u_end =
-        (vj_end - cross(wj_end, nrm) * aj) - (bi.v_end + cross(bi.w_end, nrm) * ai);
+    const Vec<D> u_end = surface_point_velocity<D>(vj_end, wj_end, nrm, -aj) -
+                         surface_point_velocity<D>(bi.v_end, bi.w_end, nrm, ai);
     double hdot = -u_end.dot(nrm);
     const bool was_open = a.status[c] == ContactStatus::open;
 
@@ -290,6 +291,7 @@ inline void touching_contact(std::uint32_t c, std::uint32_t i, std::uint32_t j, 
     sums.torque -= ai * nxft;
     a.history[c] = ft;
     a.normal[c] = nrm;
+    a.gap[c] = -h;
     a.status[c] = sliding ? ContactStatus::sliding : ContactStatus::sticking;
     a.f_out[c] = f;
     if (!wall) {
@@ -334,20 +336,20 @@ template <int D, NormalLaw Law, bool Cohesive>
                 }
                 continue;
             }
-            const double dist = std::sqrt(l2);
-            touching_contact<D, Law, Cohesive>(c, i, j, false, l / dist, reach - dist,
+            const ContactGeometry<D> geometry = grain_pair_geometry<D>(l, l2, reach);
+            touching_contact<D, Law, Cohesive>(c, i, j, false, geometry.normal, -geometry.gap,
                                                a.velocity_jump[a.shift[c]], ctx, a, sums);
         } else {
-            const Wall<D>& wl = a.walls[j - a.n];
-            const double h = si.radius - (si.x - a.wall_point[j - a.n]).dot(wl.normal);
-            if (h <= 0.0) {
+            const ContactGeometry<D> geometry = grain_wall_geometry<D>(
+                si.x, si.radius, a.wall_point[j - a.n], a.walls[j - a.n].normal);
+            if (geometry.gap >= 0.0) {
                 if (a.status[c] != ContactStatus::open) {
                     a.status[c] = ContactStatus::open;
                     a.f_out[c].setZero();
                 }
                 continue;
             }
-            touching_contact<D, Law, Cohesive>(c, i, j, true, -wl.normal, h,
+            touching_contact<D, Law, Cohesive>(c, i, j, true, geometry.normal, -geometry.gap,
                                                a.wall_velocity[j - a.n], ctx, a, sums);
         }
     }

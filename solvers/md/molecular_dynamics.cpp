@@ -107,7 +107,7 @@ void MolecularDynamics<D>::history(const State<D>& state, MethodHistory& out) co
     out.put<Vec<D>>("contact_force", network.force());
     out.put<Vec<D>>("contact_spring", network.tangential_history());
     out.put("contact_status", status);
-    out.put("contact_normal", contacts_.normal);
+    out.put<Vec<D>>("contact_normal", network.normal());
     out.put("contact_torque_j", contacts_.torque_j);
     if (model_.law == NormalLaw::hertz) {
         out.put("contact_overlap", contacts_.overlap);
@@ -188,7 +188,13 @@ void MolecularDynamics<D>::restore(State<D>& state, const MethodHistory& history
         network.tangential_history()[c] = spring[c];
         network.status()[c] = static_cast<ContactStatus>(status[c]);
     }
-    contacts_.normal = history.get<Vec<D>>("contact_normal", m);
+    // The gaps of the touching contacts are those of the evaluation the history was saved
+    // after (same positions, same formulas); the normals are the history's.
+    measure_contact_geometry(list_, scene_, state, [this](std::uint32_t i) -> const MdSphere<D>& {
+        return grains_.sphere[i];
+    });
+    const std::vector<Vec<D>> normal = history.get<Vec<D>>("contact_normal", m);
+    std::copy(normal.begin(), normal.end(), network.normal().begin());
     contacts_.torque_j = history.get<Spin<D>>("contact_torque_j", m);
     if (model_.law == NormalLaw::hertz) {
         contacts_.overlap = history.get<double>("contact_overlap", m);
@@ -530,16 +536,11 @@ Vec<D> MolecularDynamics<D>::cell_normal_stress(const State<D>& state) const {
     const std::size_t n = grains_.body.size();
     const std::span<const ContactKey> keys = list_.network().keys();
     const std::span<const ContactStatus> status = list_.network().status();
-    const std::span<const Vec<D>> f = list_.network().force();
-    Vec<D> sum = Vec<D>::Zero();
-    for (std::size_t c = 0; c < keys.size(); ++c) {
-        if (status[c] == ContactStatus::open || keys[c].j >= n) {
-            continue;
-        }
-        const Vec<D> l = grains_.sphere[keys[c].j].x + list_.offset[list_.shift[c]] -
-                         grains_.sphere[keys[c].i].x;
-        sum += f[c].cwiseProduct(l);
-    }
+    const std::span<const Vec<D>> force = list_.network().force();
+    Vec<D> sum = contact_stress_diagonal(list_, scene_, [&](std::size_t c, Vec<D>& f) {
+        f = force[c];
+        return status[c] != ContactStatus::open;
+    });
     for (std::size_t i = 0; i < n; ++i) {
         if (grains_.inverse_mass[i] > 0.0) {
             const Vec<D> dv =
@@ -669,7 +670,6 @@ void MolecularDynamics<D>::rebuild(State<D>& state) {
             b.v_end += change.dv;
         }
     }
-    list_.network().carry(contacts_.normal, Vec<D>(Vec<D>::Zero()));
     list_.network().carry(contacts_.torque_j, zero_spin<D>());
     if (model_.law == NormalLaw::hertz) {
         list_.network().carry(contacts_.overlap, 0.0);
@@ -773,27 +773,19 @@ void MolecularDynamics<D>::evaluate_forces(const State<D>& state, double elapsed
 }
 
 template <int D>
-double MolecularDynamics<D>::elastic_energy(const State<D>& state) const {
+double MolecularDynamics<D>::elastic_energy() const {
     // Σ over touching contacts of K_N h²/2 or (2/5) k h^{5/2}, − (2/3) γ √d* h^{3/2}, and
     // ‖F_T‖²/2k_t, at the configuration of the last evaluation (the current one).
-    const std::size_t n = grains_.body.size();
     const std::span<const ContactKey> keys = list_.network().keys();
     const std::span<const ContactStatus> status = list_.network().status();
     const std::span<const Vec<D>> history = list_.network().tangential_history();
+    const std::span<const double> gap = list_.network().gap();
     double energy = 0.0;
     for (std::size_t c = 0; c < keys.size(); ++c) {
         if (status[c] == ContactStatus::open) {
             continue;
         }
-        const MdSphere<D>& bi = grains_.sphere[keys[c].i];
-        double h;
-        if (keys[c].j < n) {
-            const MdSphere<D>& bj = grains_.sphere[keys[c].j];
-            h = bi.radius + bj.radius - (bj.x + list_.offset[list_.shift[c]] - bi.x).norm();
-        } else {
-            const std::size_t w = keys[c].j - n;
-            h = bi.radius - (bi.x - state.wall_point[w]).dot(scene_.walls[w].normal);
-        }
+        const double h = -gap[c];
         double kt;
         if (model_.law == NormalLaw::linear) {
             energy += 0.5 * model_.kn * h * h;
@@ -826,7 +818,7 @@ void MolecularDynamics<D>::series_values(std::span<double> out) const {
     }
     double elastic = 0.0, mechanical = 0.0;
     if (state_ != nullptr) {
-        elastic = elastic_energy(*state_);
+        elastic = elastic_energy();
         std::vector<double> common(common_series_names<D>().size());
         common_series_values<D>(scene_, *state_, common);
         mechanical = common[0] + common[3]; // kinetic + gravitational
@@ -844,7 +836,6 @@ void MolecularDynamics<D>::series_values(std::span<double> out) const {
 template <int D>
 void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) const {
     out.clear();
-    const std::size_t n = grains_.body.size();
     const std::span<const ContactKey> keys = list_.network().keys();
     const std::span<const ContactStatus> status = list_.network().status();
     const std::span<const Vec<D>> force = list_.network().force();
@@ -861,18 +852,9 @@ void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out
             shift[a] = s[a];
         }
         out.shift.push_back(shift);
-        out.normal.push_back(contacts_.normal[c]);
+        out.normal.push_back(list_.network().normal()[c]);
         out.force.push_back(force[c]);
-        const MdSphere<D>& bi = grains_.sphere[key.i];
-        double gap;
-        if (key.j < n) {
-            const MdSphere<D>& bj = grains_.sphere[key.j];
-            gap = (bj.x + list_.offset[list_.shift[c]] - bi.x).norm() - bi.radius - bj.radius;
-        } else {
-            const std::size_t w = key.j - n;
-            gap = (bi.x - state.wall_point[w]).dot(scene_.walls[w].normal) - bi.radius;
-        }
-        out.gap.push_back(gap);
+        out.gap.push_back(list_.network().gap()[c]);
         out.status.push_back(static_cast<std::uint8_t>(status[c]));
     }
 }

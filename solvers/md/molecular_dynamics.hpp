@@ -100,7 +100,7 @@ class MolecularDynamics final : public Method<D> {
     void check_servo(const std::string& what, double gain, double damping, double stiffness);
     double contact_stiffness(std::uint32_t c) const;
     Vec<D> cell_normal_stress(const State<D>& state) const;
-    double elastic_energy(const State<D>& state) const;
+    double elastic_energy() const;
 
     const Scene<D>& scene_;
     MdModel<D> model_;

@@ -100,9 +100,13 @@ TEST_CASE("surviving contacts keep their data, new ones are reset", "[core][netw
     CHECK(net.force()[2] == Vec<3>::Constant(26.0));
     CHECK(is_fresh(net, 1));
     CHECK(is_fresh(net, 3));
-    // the geometry is not carried: the method measures it anew
+    // the normal is carried (the tangential transport reads it), the gap is measured anew
+    CHECK(net.normal()[0] == Vec<3>::Constant(11.0));
+    CHECK(net.normal()[2] == Vec<3>::Constant(13.0));
+    CHECK(is_unmeasured(net, 1));
+    CHECK(is_unmeasured(net, 3));
     for (std::size_t c = 0; c < 4; ++c) {
-        CHECK(is_unmeasured(net, c));
+        CHECK(std::isnan(net.gap()[c]));
     }
 
     // A method's own array follows the same map; it must have one entry per previous contact.
