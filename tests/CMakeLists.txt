@@ -15,7 +15,8 @@ file(GLOB_RECURSE GRAINS_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_
 # optimisation until measured (ctest's times of both builds, side by side).
 set(GRAINS_TESTS_UNOPTIMISED_UNDER_SANITIZERS
   core/boundary_motion_test.cpp
-  core/contact_components_test.cpp core/contact_network_test.cpp core/initial_overlaps_test.cpp
+  core/contact_components_test.cpp core/contact_geometry_test.cpp core/contact_network_test.cpp
+  core/initial_overlaps_test.cpp
   core/measurements_test.cpp core/method_test.cpp
   core/packing_measures_test.cpp core/run_loop_test.cpp core/run_reader_test.cpp
   core/run_writer_test.cpp core/scene_limits_test.cpp core/scene_reader_test.cpp
