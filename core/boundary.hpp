@@ -130,10 +130,6 @@ struct VelocityProgram {
     std::vector<double> time;  // empty: constant `constant`
     std::vector<Vec<D>> value; // (time.size())
     Vec<D> constant = Vec<D>::Zero();
-    // Added to the displacement: where the programs of the stages before put the body at its
-    // stage's start, minus this program's displacement then (core/scene_stages.hpp), so that a
-    // stage's new program goes on from there; zero without stages.
-    Vec<D> shift = Vec<D>::Zero();
 
     bool scheduled() const { return !time.empty(); }
 
@@ -151,9 +147,9 @@ struct VelocityProgram {
 
     Vec<D> displacement(double t) const {
         if (!scheduled()) {
-            return shift + constant * t;
+            return constant * t;
         }
-        Vec<D> x = shift;
+        Vec<D> x = Vec<D>::Zero();
         for (std::size_t k = 0; k + 1 < time.size() && time[k] < t; ++k) {
             const double end = std::min(t, time[k + 1]);
             x += 0.5 * (end - time[k]) * (value[k] + at(end));
@@ -232,17 +228,15 @@ struct Wall {
     double area = 0.0;       // A, derived from the box by the reader (C++ scenes set it)
     double servo_gain = 0.0; // g_p; 0: massive
     double mass = 0.0;       // M when servo_gain = 0
-    // Added to the imposed motion: where the velocities of the stages before put the wall at its
-    // stage's start, minus this velocity times that time (core/scene_stages.hpp), so that a
-    // stage's new velocity goes on from there; zero without stages.
-    Vec<D> shift = Vec<D>::Zero();
 
     bool load_controlled() const { return pressure > 0.0; }
     // The normal's response: F_ext = P A pushes the wall towards the grains (along +n).
     LoadResponse response() const { return {pressure * area, servo_gain, mass}; }
-    // The reference point at time t of a wall whose motion is imposed: the one law of a wall's
-    // imposed motion. A load-controlled wall's point lives in State::wall_point.
-    Vec<D> point_at(double t) const { return point + shift + velocity * t; }
+    // The reference point at time t of a wall whose motion is imposed, in a run from t = 0 with
+    // this drive throughout (ed); a continued run's or a stage's drive goes on from where the
+    // frame left the wall (BoundaryMotion::imposed_wall_point). A load-controlled wall's point
+    // lives in State::wall_point.
+    Vec<D> point_at(double t) const { return point + velocity * t; }
 };
 
 } // namespace grains

@@ -57,7 +57,7 @@ BoundaryMotion<D>::BoundaryMotion(const Scene<D>& scene)
 template <int D>
 Vec<D> BoundaryMotion<D>::imposed_wall_point(std::size_t w, double t) const {
     const Wall<D>& wall = scene_.walls[w];
-    return wall.point + wall.shift + imposed_wall_velocity(w) * t + wall_anchor_[w];
+    return wall.point + imposed_wall_velocity(w) * t + wall_anchor_[w];
 }
 
 template <int D>
@@ -168,21 +168,6 @@ void BoundaryMotion<D>::advance_cell(Cell<D>& cell, double dt) const {
             --cell.shear_wraps;
         }
     }
-}
-
-template <int D>
-void BoundaryMotion<D>::enter_stage(State<D>& state) const {
-    if (!scene_.cell.defined) {
-        return;
-    }
-    Cell<D>& cell = state.cell;
-    for (int a = 0; a < D; ++a) {
-        if (scene_.cell.control[a] != CellControl::stress) {
-            cell.length_rate[a] =
-                scene_.cell.strain_rate[a] * (scene_.box.upper[a] - scene_.box.lower[a]);
-        }
-    }
-    cell.shear_rate = scene_.cell.shear_rate;
 }
 
 template <int D>

@@ -33,20 +33,15 @@ class BoundaryMotion {
     // massive axes, F_ext/g_p on servo axes, loads zero), and gives the grains of each body the
     // body's velocity and no spin.
     void start(State<D>& state) const;
-    // At the start of a stage whose scene this is (core/run_loop.hpp): the cell's imposed rates
-    // become the stage's — its shear rate γ̇, and L̇_a = ε̇_a L_a(0) on strain-rate axes (the
-    // [cell] law L(t) = L(0)(1 + ε̇ t), L(0) the scene's cell, as resume() gives a continued
-    // run); stress axes follow their new target from the next step on. Walls and bodies read their
-    // drives from the scene at every step.
-    void enter_stage(State<D>& state) const;
-
-    // A run continued from a frame (Method::restore, or a stage of the scene) whose drive may
-    // differ from the one that brought the boundary there: the imposed motion of walls and
-    // bodies continues from where the frame left them (their imposed points and displacements
-    // are re-anchored at the frame's time, x(t) = x_frame + D(t) − D(t_frame) in effect), and
-    // the cell takes the scene's shear rate and its strain rates L̇ = ε̇ L(0) on strain-rate
-    // axes, while stress axes keep the rate they had. With the same drive as before every
-    // anchor is an exact zero, so a continuation keeps its bits.
+    // A run continued from a frame (Method::restore: `from`, or the start of a stage, whose
+    // scene this is) whose drive may differ from the one that brought the boundary there: the
+    // imposed motion of walls and bodies continues from where the frame left them (their
+    // imposed points and displacements are re-anchored at the frame's time, x(t) = x_frame +
+    // D(t) − D(t_frame) in effect), and the cell takes the scene's shear rate and its strain
+    // rates L̇ = ε̇ L(0) on strain-rate axes (the [cell] law L(t) = L(0)(1 + ε̇ t), L(0) the
+    // scene's cell), while stress axes keep the rate they had and follow their new target from
+    // the next step on. With the same drive as before every anchor is an exact zero, so a
+    // continuation keeps its bits.
     void resume(State<D>& state);
 
     std::size_t bodies() const { return body_first_.size() - 1; }

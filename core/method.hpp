@@ -62,9 +62,10 @@ class Method {
         (void)state;
         out.clear();
     }
-    // Takes the place of start(state) for a continued run: `state` is the frame's (time, grains,
-    // walls, bodies, cell), `history` what history() gave with it. Throws SceneError when the
-    // history does not fit the scene (another method, another contact count…).
+    // Takes the place of start(state) for a continued run (`from`) and at the start of a stage
+    // (`[[stage]]`, with the stage's scene): `state` is the frame's (time, grains, walls,
+    // bodies, cell), `history` what history() gave with it. Throws SceneError when the history
+    // does not fit the scene (another method, another contact count…).
     virtual void restore(State<D>& state, const MethodHistory& history) {
         (void)state;
         (void)history;

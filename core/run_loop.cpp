@@ -182,12 +182,9 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
         Continuation<D> c = read_continuation<D>(scene, method.name());
         state = std::move(c.state);
         continued_frame = c.frame;
-        // A frame at a stage's start is the last of the stage before: the stage is entered here.
-        const double slack = 1e-9 * scene.output_interval;
-        phase = phase_at(scene, state.time + slack);
-        if (phase > 0 && std::abs(state.time - scene.stages[phase - 1].start) <= slack) {
-            phases[phase].boundary->enter_stage(state);
-        }
+        // A frame at a stage's start is the last of the stage before: the stage is entered here
+        // (restore re-anchors the boundary to the stage's drive, BoundaryMotion::resume).
+        phase = phase_at(scene, state.time + 1e-9 * scene.output_interval);
         phases[phase].method->restore(state, c.history);
         summary.simulated_time = state.time;
     }
@@ -289,8 +286,8 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
             method.start(state);
             record(true);
         }
-        // After the frame of a stage's start: the next stage's method goes on from the history
-        // of the one before (core/method.hpp restore), or from the state if it keeps none.
+        // After the frame of a stage's start: the next stage's method goes on from the state and
+        // the history of the one before (core/method.hpp restore; free flight keeps none).
         MethodHistory handed;
         const auto next_stage = [&](std::size_t k) {
             if (phase + 1 >= phases.size() || phases[phase + 1].first_instant != k) {
@@ -298,12 +295,7 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
             }
             phases[phase].method->history(state, handed);
             ++phase;
-            phases[phase].boundary->enter_stage(state);
-            if (handed.empty()) {
-                phases[phase].method->start(state);
-            } else {
-                phases[phase].method->restore(state, handed);
-            }
+            phases[phase].method->restore(state, handed);
         };
 
         const double last = output_instant(instants - 1, scene.duration, scene.output_interval);

@@ -727,8 +727,6 @@ void read_stage_scenes(Scene<D>& scene) {
             throw SceneError(stage_message(k, e.what()));
         }
         check_stage(scene, *stage, k);
-        carry_imposed_motion(s == 0 ? scene : *scene.stages[s - 1].scene, *stage,
-                             scene.stages[s].start);
         scene.stages[s].scene = std::move(stage);
     }
 }

@@ -146,27 +146,6 @@ void check_stage(const Scene<D>& base, const Scene<D>& stage, std::size_t k) {
     }
 }
 
-template <int D>
-void carry_imposed_motion(const Scene<D>& before, Scene<D>& stage, double start) {
-    // The imposed part of a wall's velocity (its tangential part for a load-controlled wall,
-    // core/boundary_motion.cpp imposed_wall_velocity).
-    const auto imposed = [](const Wall<D>& w) -> Vec<D> {
-        return w.load_controlled() ? Vec<D>(w.velocity - w.velocity.dot(w.normal) * w.normal)
-                                   : w.velocity;
-    };
-    for (std::size_t w = 0; w < stage.walls.size(); ++w) {
-        const Wall<D>& old = before.walls[w];
-        stage.walls[w].shift = old.shift + (imposed(old) - imposed(stage.walls[w])) * start;
-    }
-    for (std::size_t b = 0; b < stage.bodies.size(); ++b) {
-        VelocityProgram<D>& program = stage.bodies[b].velocity;
-        program.shift = Vec<D>::Zero();
-        program.shift = before.bodies[b].velocity.displacement(start) - program.displacement(start);
-    }
-}
-
-template void carry_imposed_motion<2>(const Scene<2>&, Scene<2>&, double);
-template void carry_imposed_motion<3>(const Scene<3>&, Scene<3>&, double);
 template void read_stage_tables<2>(Scene<2>&, const toml::array*, const std::string&,
                                    std::string_view);
 template void read_stage_tables<3>(Scene<3>&, const toml::array*, const std::string&,

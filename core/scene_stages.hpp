@@ -38,12 +38,6 @@ std::vector<std::string> stage_overrides(const Scene<D>& scene, std::size_t k);
 template <int D>
 void check_stage(const Scene<D>& base, const Scene<D>& stage, std::size_t k);
 
-// Makes the imposed motions of `stage` (walls' velocities, bodies' velocity programs, read as
-// laws of the time since t = 0) go on from where those of `before` put them at `start`: the
-// shifts of core/boundary.hpp.
-template <int D>
-void carry_imposed_motion(const Scene<D>& before, Scene<D>& stage, double start);
-
 // "[[stage]] k: " followed by a message of the reader about stage k's scene, its overrides
 // named as the stage's `set` entries.
 std::string stage_message(std::size_t k, std::string_view message);

@@ -520,7 +520,7 @@ void ContactDynamics<D>::move_boundary(State<D>& state, double time, double& max
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
         const Wall<D>& wall = scene_.walls[w];
         if (!wall_moves_[w]) {
-            state.wall_point[w] = wall.point_at(time);
+            state.wall_point[w] = boundary_.imposed_wall_point(w, time);
             continue;
         }
         const double vn = state.wall_velocity[w].dot(wall.normal);

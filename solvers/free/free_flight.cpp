@@ -13,6 +13,15 @@ FreeFlight<D>::FreeFlight(const Scene<D>& scene) : scene_(scene), boundary_(scen
 }
 
 template <int D>
+void FreeFlight<D>::restore(State<D>& state, const MethodHistory& history) {
+    if (!history.empty()) {
+        throw SceneError("free: the history handed on is " + history.method +
+                         "'s; free flight keeps none");
+    }
+    boundary_.resume(state);
+}
+
+template <int D>
 std::vector<std::string> FreeFlight<D>::ignored_inputs() const {
     std::vector<std::string> ignored = {"[law]: free flight has no contacts"};
     if (!scene_.walls.empty()) {
@@ -72,7 +81,7 @@ void FreeFlight<D>::move_boundary(State<D>& state, double until) const {
     for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
         const Wall<D>& wall = scene_.walls[w];
         if (!wall.load_controlled()) {
-            state.wall_point[w] = wall.point_at(until);
+            state.wall_point[w] = boundary_.imposed_wall_point(w, until);
             continue;
         }
         const Vec<D>& n = wall.normal;

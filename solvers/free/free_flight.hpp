@@ -25,6 +25,9 @@ class FreeFlight final : public Method<D> {
     std::string name() const override { return "free"; }
     std::vector<std::string> ignored_inputs() const override;
     void start(State<D>& state) override { boundary_.start(state); }
+    // Free flight is exact from any state and keeps no history: a stage (core/run_loop.hpp)
+    // goes on from the state, with the boundary re-anchored to the stage's drive.
+    void restore(State<D>& state, const MethodHistory& history) override;
     void advance(State<D>& state, double until) override;
     std::uint64_t steps() const override { return steps_; }
 

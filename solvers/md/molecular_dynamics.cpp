@@ -257,7 +257,7 @@ void MolecularDynamics<D>::finish_step(State<D>& state, double time) {
         if (wall.load_controlled()) {
             state.wall_point[w] += timestep_ * wall_v_[w];
         } else {
-            state.wall_point[w] = wall.point_at(state.time);
+            state.wall_point[w] = boundary_.imposed_wall_point(w, state.time);
         }
         state.wall_velocity[w] = wall_v_[w];
     }

@@ -7,6 +7,7 @@
 #include "core/run_reader.hpp"
 #include "core/scene_reader.hpp"
 #include "solvers/registry.hpp"
+#include "tests/support/raised_wall.hpp"
 #include "tests/support/same_bits.hpp"
 #include "tests/support/walled_pack.hpp"
 
@@ -378,6 +379,28 @@ TEST_CASE("a run continued with another drive continues the boundary from where 
             CHECK(b.read_state<2>(f).body_displacement[0].x() ==
                   Approx(x0 + 0.2 * (t - a.frame_time(4))).epsilon(1e-12));
             CHECK(b.read_state<2>(f).body_velocity[0].x() == 0.2);
+        }
+    }
+    // A wall raised at 0.5 and continued at −0.25, for every method that continues runs: its
+    // point goes on from where the frame left it.
+    const std::string wall = test::raised_wall_scene();
+    for (const std::string method : {"md", "cd"}) {
+        INFO(method << ", wall");
+        const std::filesystem::path raised = dir / ("raised_" + method + ".h5");
+        run_to(scene_from_text(wall, dir / "raised.toml"), method, raised);
+        std::string lowered = wall;
+        lowered.replace(lowered.find("velocity = [0, 0.5]"), 19, "velocity = [0, -0.25]");
+        const std::filesystem::path cont = dir / ("lowered_" + method + ".h5");
+        run_to(scene_from_text("from = \"" + raised.filename().string() + "\"\nfrom_frame = 4\n" +
+                                   lowered,
+                               dir / "lowered.toml"),
+               method, cont);
+        const RunReader b(cont);
+        const std::vector<double> h = b.read_series("wall_0_displacement");
+        const std::vector<double> time = b.read_series("time");
+        REQUIRE(h.size() >= 6);
+        for (std::size_t f = 0; f < h.size(); ++f) {
+            CHECK(h[f] == Approx(0.2 - 0.25 * (time[f] - 0.4)).margin(1e-12));
         }
     }
     const std::string text = md_cell_scene();

@@ -9,6 +9,7 @@
 #include "core/run_reader.hpp"
 #include "core/scene_reader.hpp"
 #include "solvers/registry.hpp"
+#include "tests/support/raised_wall.hpp"
 #include "tests/support/same_bits.hpp"
 #include "tests/support/walled_pack.hpp"
 
@@ -234,22 +235,7 @@ namespace {
 
 // A grain far above a floor rising at 0.5, which reverses at t = 0.4.
 std::string moving_wall_scene() {
-    return R"(dimension = 2
-duration = 1
-output_interval = 0.1
-[law]
-kn = 1e4
-[cd]
-timestep = 0.01
-[[wall]]
-point = [0, 0]
-normal = [0, 1]
-velocity = [0, 0.5]
-[[grain]]
-position = [0, 5]
-diameter = 1
-density = 1
-[[stage]]
+    return test::raised_wall_scene() + R"([[stage]]
 start = 0.4
 set = ["wall.0.velocity=[0.0, -0.25]"]
 )";
@@ -298,12 +284,15 @@ set = ["body.0.velocity=[-0.25, 0.0]"]
         INFO(method << ", body");
         const std::filesystem::path output = dir / ("body_" + method + ".h5");
         staged_run(staged_scene(body, "body.toml"), method, output);
-        const std::vector<double> x = RunReader(output).read_series("body_0_displacement_x");
+        const RunReader r(output);
+        const std::vector<double> x = r.read_series("body_0_displacement_x");
         REQUIRE(x.size() == 11);
         for (std::size_t f = 0; f <= 10; ++f) {
             const double expected =
                 f <= 4 ? 0.05 * static_cast<double>(f) : 0.2 - 0.025 * static_cast<double>(f - 4);
             CHECK(x[f] == Approx(expected).margin(1e-12));
+            // The body's grain goes with it, through the stage's start (no restart of the drive).
+            CHECK(r.read_state<2>(f).position[0].x() == Approx(expected).margin(1e-12));
         }
     }
     const std::string cell = R"(dimension = 2
