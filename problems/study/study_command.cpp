@@ -34,6 +34,7 @@ struct RunMeasure {
     double steady_from = 0.0;
     std::vector<std::string> unsettled;
     std::map<std::string, SeriesMean> means;
+    std::map<std::string, double> last; // each series' last finite sample
 };
 
 RunMeasure measure_run(const Study& study, const StudyRun& run) {
@@ -76,27 +77,44 @@ RunMeasure measure_run(const Study& study, const StudyRun& run) {
     }
     for (const auto& [name, s] : series) {
         m.means[name] = mean_from(s, m.steady_from);
+        m.last[name] = s.x.empty() ? nan : s.x.back();
     }
     return m;
 }
 
 // A fit uses a run only where both its axes have settled (a point's value always has).
 bool settled(const RunMeasure& m, const std::string& axis) {
+    const std::string quantity = parse_study_axis(axis).quantity;
     return m.measured &&
-           std::find(m.unsettled.begin(), m.unsettled.end(), axis) == m.unsettled.end();
+           std::find(m.unsettled.begin(), m.unsettled.end(), quantity) == m.unsettled.end();
 }
 
-// x or y of a fit for a run: a series' mean and error, or a point's value.
+// The point's value that divides an axis (1 without one).
+double axis_divisor(const Study& study, const StudyRun& run, const StudyAxis& a) {
+    return a.divisor.empty() ? 1.0 : study.points[run.point].values.at(a.divisor);
+}
+
+// x or y of a fit for a run: a series' mean and error, or a point's value, over the divisor.
 std::pair<double, double> axis_value(const Study& study, const StudyRun& run, const RunMeasure& m,
                                      const std::string& axis) {
-    if (axis.rfind("values.", 0) == 0) {
-        return {study.points[run.point].values.at(axis.substr(7)), 0.0};
+    const StudyAxis a = parse_study_axis(axis);
+    const double divisor = axis_divisor(study, run, a);
+    if (a.quantity.rfind("values.", 0) == 0) {
+        return {study.points[run.point].values.at(a.quantity.substr(7)) / divisor, 0.0};
     }
-    const auto it = m.means.find(axis);
+    const auto it = m.means.find(a.quantity);
     if (it == m.means.end() || it->second.mean.samples == 0) {
         return {nan, nan};
     }
-    return {it->second.mean.mean, it->second.mean.standard_error};
+    return {it->second.mean.mean / divisor, it->second.mean.standard_error / std::abs(divisor)};
+}
+
+// The last sample of an axis's series over its divisor (an arrest fit's criterion).
+double axis_last(const Study& study, const StudyRun& run, const RunMeasure& m,
+                 const std::string& axis) {
+    const StudyAxis a = parse_study_axis(axis);
+    const auto it = m.last.find(a.quantity);
+    return it == m.last.end() ? nan : it->second / axis_divisor(study, run, a);
 }
 
 std::vector<std::string> value_names(const Study& study) {
@@ -199,7 +217,34 @@ struct FitOutcome {
     std::size_t fit;
     std::string method;
     FitResult result;
+    std::vector<FitPoint> points;
+    std::vector<ArrestRun> arrest_runs; // an arrest fit's runs, each arrested or flowing
+    std::vector<std::string> notes;
 };
+
+// An arrest fit's points: the thresholds between a method's arrested and flowing runs.
+void arrest_points(const Study& study, const StudyFit& fit, const std::vector<StudyRun>& runs,
+                   const std::vector<RunMeasure>& measures, FitOutcome& o) {
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+        if (runs[k].method != o.method) {
+            continue;
+        }
+        const double last = axis_last(study, runs[k], measures[k], fit.arrest_series);
+        if (!measures[k].measured || !std::isfinite(last)) {
+            o.notes.push_back(runs[k].name + ": no " + fit.arrest_series + ", left out");
+            continue;
+        }
+        const double x = axis_value(study, runs[k], measures[k], fit.x).first;
+        if ((fit.x_min && x < *fit.x_min) || (fit.x_max && x > *fit.x_max)) {
+            continue;
+        }
+        o.arrest_runs.push_back(
+            {x, axis_value(study, runs[k], measures[k], fit.y).first, last < fit.arrest_below});
+    }
+    ArrestThresholds thresholds = arrest_thresholds(o.arrest_runs);
+    o.points = std::move(thresholds.points);
+    o.notes.insert(o.notes.end(), thresholds.notes.begin(), thresholds.notes.end());
+}
 
 std::vector<FitOutcome> fit_all(const Study& study, const std::vector<StudyRun>& runs,
                                 const std::vector<RunMeasure>& measures) {
@@ -207,7 +252,14 @@ std::vector<FitOutcome> fit_all(const Study& study, const std::vector<StudyRun>&
     for (std::size_t f = 0; f < study.fits.size(); ++f) {
         const StudyFit& fit = study.fits[f];
         for (const std::string& method : study.methods) {
-            std::vector<FitPoint> points;
+            FitOutcome o{f, method, {}, {}, {}, {}};
+            if (!fit.arrest_series.empty()) {
+                arrest_points(study, fit, runs, measures, o);
+                o.result = fit_law(fit.law, o.points, fit.start);
+                outcomes.push_back(std::move(o));
+                continue;
+            }
+            std::vector<FitPoint>& points = o.points;
             for (std::size_t k = 0; k < runs.size(); ++k) {
                 if (runs[k].method != method || !settled(measures[k], fit.x) ||
                     !settled(measures[k], fit.y)) {
@@ -221,7 +273,8 @@ std::vector<FitOutcome> fit_all(const Study& study, const std::vector<StudyRun>&
                 }
                 points.push_back({x, y, sx, sy});
             }
-            outcomes.push_back({f, method, fit_law(fit.law, points, fit.start)});
+            o.result = fit_law(fit.law, points, fit.start);
+            outcomes.push_back(std::move(o));
         }
     }
     return outcomes;
@@ -249,6 +302,32 @@ void write_fits_csv(const Study& study, const std::vector<FitOutcome>& fits,
     }
 }
 
+// Each fit's points as fitted, and an arrest fit's runs: DIR/fit-K-points.csv.
+void write_fit_points(const std::vector<FitOutcome>& fits, const std::filesystem::path& dir) {
+    for (std::size_t f = 0; !fits.empty() && f <= fits.back().fit; ++f) {
+        const std::filesystem::path file = dir / ("fit-" + std::to_string(f + 1) + "-points.csv");
+        std::ofstream csv(file);
+        csv.precision(17);
+        csv << "method,role,x,sx,y,sy\n";
+        for (const FitOutcome& o : fits) {
+            if (o.fit != f) {
+                continue;
+            }
+            for (const FitPoint& q : o.points) {
+                csv << o.method << ",fitted," << q.x << ',' << q.sx << ',' << q.y << ',' << q.sy
+                    << '\n';
+            }
+            for (const ArrestRun& r : o.arrest_runs) {
+                csv << o.method << ',' << (r.arrested ? "arrested," : "flowing,") << r.x << ",0,"
+                    << r.y << ",0\n";
+            }
+        }
+        if (!csv) {
+            throw std::runtime_error("cannot write " + file.string());
+        }
+    }
+}
+
 std::string law_text(const StudyFit& fit) {
     const auto& p = fit.parameters;
     switch (fit.law) {
@@ -267,7 +346,13 @@ std::string fits_markdown(const Study& study, const std::vector<FitOutcome>& fit
     std::string md;
     for (std::size_t f = 0; f < study.fits.size(); ++f) {
         const StudyFit& fit = study.fits[f];
-        md += "### " + fit.name + "\n\n" + law_text(fit) + "\n\n| method | points | χ²/ν |";
+        md += "### " + fit.name + "\n\n" + law_text(fit) + "\n\n";
+        if (!fit.arrest_series.empty()) {
+            md += "Points: per " + fit.y + ", the threshold in " + fit.x +
+                  " between the runs arrested (last " + fit.arrest_series + " < " +
+                  g(fit.arrest_below) + ") and those flowing; error bracket/√12.\n\n";
+        }
+        md += "| method | points | χ²/ν |";
         std::string rule = "|---|---|---|";
         for (const std::string& p : fit.parameters) {
             md += " " + p + " |";
@@ -300,6 +385,19 @@ std::string fits_markdown(const Study& study, const std::vector<FitOutcome>& fit
                 md += " " + g(r) + " |";
             }
             md += '\n';
+        }
+        for (const FitOutcome& o : fits) {
+            if (o.fit != f || o.points.empty() || fit.arrest_series.empty()) {
+                continue;
+            }
+            md += "\n" + o.method + " thresholds (" + fit.x + " ± error, " + fit.y + "):";
+            for (const FitPoint& q : o.points) {
+                md += " (" + g(q.x) + " ± " + g(q.sx) + ", " + g(q.y) + ")";
+            }
+            md += "\n";
+            for (const std::string& note : o.notes) {
+                md += "- " + o.method + ": " + note + "\n";
+            }
         }
         md += "\n![" + fit.name + "](fit-" + std::to_string(f + 1) + ".png)\n\n";
     }
@@ -359,6 +457,7 @@ int study_command(const StudyCommand& command, std::ostream& out) {
     std::ofstream(dir / "table.md") << table;
     const std::vector<FitOutcome> fits = fit_all(study, runs, measures);
     write_fits_csv(study, fits, dir / "fits.csv");
+    write_fit_points(fits, dir);
 
     std::string plot_note;
     const bool plotted =

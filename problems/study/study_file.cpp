@@ -103,11 +103,64 @@ StudyFit read_fit(TomlFields& f) {
     if (f.has("x_max")) {
         fit.x_max = f.number("x_max", Range::any());
     }
+    fit.arrest_series = f.string("arrest_series", "");
+    if (!fit.arrest_series.empty()) {
+        fit.arrest_below = f.number("arrest_below", Range::any());
+        if (fit.x.rfind("values.", 0) != 0 || fit.y.rfind("values.", 0) != 0) {
+            f.fail("arrest_series", "an arrest fit's x and y are values.NAME of the points (the "
+                                    "angle varied and the thickness held), not series");
+        }
+    } else if (f.has("arrest_below")) {
+        f.fail("arrest_below", "needs arrest_series");
+    }
     f.finish();
     return fit;
 }
 
+// An axis names series the study measures and values every point has.
+void check_axis(TomlFields& f, const Study& study, std::string_view key, const std::string& axis) {
+    const std::size_t slash = axis.find('/');
+    if (slash != std::string::npos && parse_study_axis(axis).divisor.empty()) {
+        f.fail(key, "\"" + axis + "\": the divisor of SERIES / values.NAME must be values.NAME");
+    }
+    const StudyAxis a = parse_study_axis(axis);
+    const auto check_value = [&](const std::string& name) {
+        for (const StudyPoint& p : study.points) {
+            if (!p.values.contains(name)) {
+                f.fail(key, "point \"" + p.name + "\" has no value \"" + name + "\"");
+            }
+        }
+    };
+    if (a.quantity.rfind("values.", 0) == 0) {
+        check_value(a.quantity.substr(7));
+    } else if (std::find(study.series.begin(), study.series.end(), a.quantity) ==
+               study.series.end()) {
+        f.fail(key, "\"" + a.quantity +
+                        "\" is neither a measured series (list it in `series`) nor values.NAME");
+    }
+    if (!a.divisor.empty()) {
+        check_value(a.divisor);
+    }
+}
+
 } // namespace
+
+StudyAxis parse_study_axis(const std::string& axis) {
+    const auto trim = [](std::string t) {
+        const auto b = t.find_first_not_of(' ');
+        const auto e = t.find_last_not_of(' ');
+        return b == std::string::npos ? std::string() : t.substr(b, e - b + 1);
+    };
+    const std::size_t slash = axis.find('/');
+    if (slash == std::string::npos) {
+        return {trim(axis), ""};
+    }
+    const std::string divisor = trim(axis.substr(slash + 1));
+    if (divisor.rfind("values.", 0) != 0 || divisor.size() == 7) {
+        return {trim(axis.substr(0, slash)), ""}; // refused by the study file's check
+    }
+    return {trim(axis.substr(0, slash)), divisor.substr(7)};
+}
 
 std::vector<std::string> default_study_series() {
     return {"solid_fraction",   "effective_friction", "inertial_number",
@@ -222,23 +275,10 @@ Study read_study(const std::filesystem::path& path) {
             TomlFields f(*fits->get(k)->as_table(), "[[fit]] " + std::to_string(k + 1),
                          path.string(), text);
             StudyFit fit = read_fit(f);
-            for (const std::string* axis : {&fit.x, &fit.y}) {
-                const bool value = axis->rfind("values.", 0) == 0;
-                if (value) {
-                    const std::string name = axis->substr(7);
-                    for (const StudyPoint& p : study.points) {
-                        if (!p.values.contains(name)) {
-                            f.fail(axis == &fit.x ? "x" : "y",
-                                   "point \"" + p.name + "\" has no value \"" + name + "\"");
-                        }
-                    }
-                } else if (std::find(study.series.begin(), study.series.end(), *axis) ==
-                           study.series.end()) {
-                    f.fail(axis == &fit.x ? "x" : "y",
-                           "\"" + *axis +
-                               "\" is neither a measured series (list it in `series`) "
-                               "nor values.NAME");
-                }
+            check_axis(f, study, "x", fit.x);
+            check_axis(f, study, "y", fit.y);
+            if (!fit.arrest_series.empty()) {
+                check_axis(f, study, "arrest_series", fit.arrest_series);
             }
             study.fits.push_back(std::move(fit));
         }

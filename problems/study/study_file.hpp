@@ -16,10 +16,12 @@
 //     values = { shear_rate = 0.1 }   # numbers a fit may use as its x or y
 //     [[fit]]
 //     law = "linear"                  # y = p0 + p1 x
-//     x = "inertial_number"           # a measured series, or "values.NAME"
-//     y = "effective_friction"
+//     x = "inertial_number"           # a measured series, or "values.NAME", either of them
+//     y = "effective_friction"        # divided by a point's value: "momentum_x / values.M"
 //     parameters = ["mu_s", "a"]
 //     reference = [0.25, 1.0]         # published values, drawn beside the fit
+//     arrest_series = "kinetic_energy / values.Mgd"   # the fit's points are arrest thresholds:
+//     arrest_below = 1e-5             # per y, the x between the arrested and the flowing runs
 //
 // Every key is checked as the scene reader checks its own (core/toml_fields.hpp): an unknown key,
 // a wrong type or an empty list is a SceneError naming the file, line and key.
@@ -47,7 +49,21 @@ struct StudyFit {
     std::vector<double> reference;       // published values, or empty
     std::optional<double> x_min, x_max;  // the points used (inclusive)
     std::vector<double> start;           // starting values of a nonlinear fit
+    // An arrest fit (docs/study.md, "Arrest thresholds"): a run is arrested when the last
+    // sample of `arrest_series` is below `arrest_below`; x and y are then values.NAME, and the
+    // fit's points are, per value of y, the middle of the bracket in x between the arrested
+    // runs and the flowing ones. Empty: the points are the runs themselves.
+    std::string arrest_series;
+    double arrest_below = 0.0;
 };
+
+// A fit axis: a measured series or "values.NAME", optionally divided by a point's value,
+// "SERIES / values.NAME" (the flow rule's V/√(gH) from Σ m v_x over M √(gH)).
+struct StudyAxis {
+    std::string quantity; // a series name or "values.NAME"
+    std::string divisor;  // the NAME of values.NAME, or empty
+};
+StudyAxis parse_study_axis(const std::string& axis);
 
 struct StudyPoint {
     std::string name;

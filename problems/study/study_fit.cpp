@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace grains {
 
@@ -143,6 +144,46 @@ bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<do
 
 } // namespace
 
+ArrestThresholds arrest_thresholds(std::span<const ArrestRun> runs) {
+    ArrestThresholds out;
+    std::vector<double> ys;
+    for (const ArrestRun& r : runs) {
+        if (std::find(ys.begin(), ys.end(), r.y) == ys.end()) {
+            ys.push_back(r.y);
+        }
+    }
+    std::sort(ys.begin(), ys.end());
+    const auto text = [](double v) {
+        std::ostringstream s;
+        s << v;
+        return s.str();
+    };
+    for (double y : ys) {
+        double arrested = -std::numeric_limits<double>::infinity();
+        double flowing = std::numeric_limits<double>::infinity();
+        for (const ArrestRun& r : runs) {
+            if (r.y == y && r.arrested) {
+                arrested = std::max(arrested, r.x);
+            } else if (r.y == y) {
+                flowing = std::min(flowing, r.x);
+            }
+        }
+        if (!std::isfinite(arrested) || !std::isfinite(flowing)) {
+            out.notes.push_back("y = " + text(y) + ": every run " +
+                                (std::isfinite(arrested) ? "arrested" : "flowed") +
+                                ", no threshold bracketed");
+            continue;
+        }
+        if (flowing < arrested) {
+            out.notes.push_back("y = " + text(y) + ": a run flowed at x = " + text(flowing) +
+                                " below one arrested at x = " + text(arrested));
+        }
+        out.points.push_back(
+            {0.5 * (arrested + flowing), y, std::abs(flowing - arrested) / std::sqrt(12.0), 0.0});
+    }
+    return out;
+}
+
 double fit_law_value(FitLaw law, std::span<const double> p, double x) {
     switch (law) {
     case FitLaw::linear:
@@ -165,8 +206,11 @@ FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const 
         return result;
     }
     result.dof = points.size() - m;
-    result.weighted = std::all_of(points.begin(), points.end(), [](const FitPoint& q) {
-        return std::isfinite(q.sy) && q.sy > 0.0;
+    const auto positive = [](double s) { return std::isfinite(s) && s > 0.0; };
+    const bool y_errors = std::all_of(points.begin(), points.end(),
+                                      [&](const FitPoint& q) { return positive(q.sy); });
+    result.weighted = std::all_of(points.begin(), points.end(), [&](const FitPoint& q) {
+        return positive(q.sy) || (positive(q.sx) && std::isfinite(q.sy));
     });
     std::vector<double> p =
         start.empty() ? start_values(law, points) : std::vector<double>(start.begin(), start.end());
@@ -174,7 +218,8 @@ FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const 
     // Effective variance: the weights depend on the slope at the solution, which depends on the
     // weights; a few passes reach the fixed point to far below the error bars.
     for (int pass = 0; pass < (result.weighted ? 6 : 1); ++pass) {
-        if (result.weighted) {
+        // Without an error in y everywhere the first pass is unweighted: its slope weighs x.
+        if (result.weighted && (pass > 0 || y_errors)) {
             for (std::size_t k = 0; k < points.size(); ++k) {
                 const double sx = std::isfinite(points[k].sx) ? points[k].sx : 0.0;
                 const double s = pass == 0 ? 0.0 : slope(law, p, points[k].x) * sx;

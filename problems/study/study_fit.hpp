@@ -11,8 +11,10 @@
 // The linear laws are solved exactly (normal equations), the arrest law by Levenberg–Marquardt.
 // Parameter errors come from the covariance (JᵀWJ)⁻¹, multiplied by χ²/ν when that exceeds 1
 // (Birge's ratio: the points scatter more than their error bars say, which the steady-state
-// error bars of short runs often do). Points without error bars (σ = 0 or not finite
-// everywhere) are fitted unweighted, their errors then from the residual scatter alone.
+// error bars of short runs often do). Points with an error in x only (arrest thresholds: θ
+// bracketed, H exact) are weighted by that error through the slope, from an unweighted start.
+// Points without error bars (σ_x = σ_y = 0 or not finite somewhere) are fitted unweighted,
+// their errors then from the residual scatter alone.
 #include "problems/study/study_file.hpp"
 
 #include <span>
@@ -37,6 +39,23 @@ struct FitResult {
     bool scaled = false;   // errors multiplied by √(χ²/ν)
     std::size_t points = 0;
 };
+
+// The arrest thresholds of a set of runs (docs/study.md, "Arrest thresholds"): runs at
+// values (x, y), each arrested or flowing; per distinct y (the thickness H), the threshold in x
+// (the angle θ_stop(H)) lies between the highest arrested x and the lowest flowing x. The point
+// is the middle of that bracket, its error the standard deviation of a uniform law over it
+// (width/√12), y exact. A y whose runs are all arrested or all flowing gives no point, and a
+// flowing run below an arrested one (the bracket reversed) a point over the reversed bracket;
+// both are noted.
+struct ArrestRun {
+    double x = 0.0, y = 0.0;
+    bool arrested = false;
+};
+struct ArrestThresholds {
+    std::vector<FitPoint> points;
+    std::vector<std::string> notes;
+};
+ArrestThresholds arrest_thresholds(std::span<const ArrestRun> runs);
 
 // The law's value at x for the given parameters.
 double fit_law_value(FitLaw law, std::span<const double> p, double x);

@@ -53,6 +53,18 @@ LineErrors line_errors(const std::vector<FitPoint>& points, double sigma) {
     return {sigma * std::sqrt(sum2 / (n * sxx)), sigma / std::sqrt(sxx)};
 }
 
+// A study of the test's own, its runs by the grains program two at a time, without plots.
+StudyCommand quiet_study(const std::string& name, const std::string& text) {
+    StudyCommand command;
+    command.study = write_study(name + ".study.toml", text);
+    command.directory = study_scratch(name + "-study");
+    command.program = GRAINS_CLI;
+    command.jobs = 2;
+    command.plots = false;
+    command.quiet = true;
+    return command;
+}
+
 } // namespace
 
 TEST_CASE("study fits: a straight line through exact points, errors from the error bars",
@@ -164,6 +176,19 @@ TEST_CASE("study file: its errors name the key and the problem", "[problems][stu
                Catch::Contains("neither a measured series"));
     CHECK_THAT(message("[[point]]\n[[fit]]\nlaw = \"cubic\"\nx = \"a\"\ny = \"b\"\n"),
                Catch::Contains("law"));
+    CHECK_THAT(message("series = [\"pressure\"]\n[[point]]\nvalues = { v = 1 }\n[[fit]]\nlaw = "
+                       "\"linear\"\nx = \"values.v\"\ny = \"pressure / values.w\"\n"),
+               Catch::Contains("[[fit]] 1") && Catch::Contains("has no value \"w\""));
+    CHECK_THAT(message("series = [\"pressure\"]\n[[point]]\nvalues = { v = 1 }\n[[fit]]\nlaw = "
+                       "\"linear\"\nx = \"values.v\"\ny = \"pressure / 2\"\n"),
+               Catch::Contains("the divisor of SERIES / values.NAME must be values.NAME"));
+    CHECK_THAT(message("series = [\"pressure\"]\n[[point]]\nvalues = { v = 1 }\n[[fit]]\nlaw = "
+                       "\"arrest\"\nx = \"pressure\"\ny = \"values.v\"\narrest_series = "
+                       "\"pressure\"\narrest_below = 1\n"),
+               Catch::Contains("an arrest fit's x and y are values.NAME"));
+    CHECK_THAT(message("[[point]]\n[[fit]]\nlaw = \"linear\"\nx = \"a\"\ny = \"b\"\n"
+                       "arrest_below = 1\n"),
+               Catch::Contains("needs arrest_series"));
 }
 
 TEST_CASE("study: free flights over three speeds, their kinetic energy fitted, then resumed",
@@ -182,13 +207,7 @@ TEST_CASE("study: free flights over three speeds, their kinetic energy fitted, t
     text += "[[point]]\nname = \"bad\"\nset = [\"grain.0.diameter=-1\"]\nvalues = { v2 = 0 }\n";
     text += "[[fit]]\nlaw = \"linear\"\nx = \"values.v2\"\ny = \"kinetic_energy\"\n"
             "parameters = [\"K1\", \"half_m\"]\n";
-    StudyCommand command;
-    command.study = write_study("free.study.toml", text);
-    command.directory = study_scratch("free-study");
-    command.program = GRAINS_CLI;
-    command.jobs = 2;
-    command.plots = false;
-    command.quiet = true;
+    StudyCommand command = quiet_study("free", text);
     std::ostringstream out;
     CHECK(study_command(command, out) == 2); // the bad point fails, the others complete
     CHECK_THAT(out.str(), Catch::Contains("3 run, 0 kept, 1 failed"));
@@ -256,4 +275,87 @@ TEST_CASE("study: a chain continues each point from the previous one's last fram
     const std::vector<double> shear = slow.read_series("cell_shear_displacement");
     const std::vector<double> before = fast.read_series("cell_shear_displacement");
     CHECK(shear.back() == Approx(before.back() + 0.25 * 4.0 * 0.2).epsilon(1e-9));
+}
+
+TEST_CASE("study fits: arrest thresholds bracket each thickness between arrested and flowing runs",
+          "[problems][study]") {
+    // H = 4: arrested at 15° and 16°, flowing from 17°: θ_stop = 16.5 ± 1/√12. H = 8: a run at
+    // 14° flows below one arrested at 15° (the bracket reversed, noted), the point over it.
+    // H = 12: every run arrested, no point.
+    const std::vector<ArrestRun> runs{{15.0, 4.0, true},  {17.0, 4.0, false}, {16.0, 4.0, true},
+                                      {18.0, 4.0, false}, {14.0, 8.0, false}, {15.0, 8.0, true},
+                                      {13.0, 12.0, true}, {14.0, 12.0, true}};
+    const ArrestThresholds t = arrest_thresholds(runs);
+    REQUIRE(t.points.size() == 2);
+    CHECK(t.points[0].x == 16.5);
+    CHECK(t.points[0].y == 4.0);
+    CHECK(t.points[0].sx == Approx(1.0 / std::sqrt(12.0)).epsilon(1e-15));
+    CHECK(t.points[0].sy == 0.0);
+    CHECK(t.points[1].x == 14.5);
+    REQUIRE(t.notes.size() == 2);
+    CHECK_THAT(t.notes[0], Catch::Contains("y = 8: a run flowed at x = 14 below one arrested"));
+    CHECK_THAT(t.notes[1], Catch::Contains("y = 12: every run arrested"));
+}
+
+TEST_CASE("study fits: errors of x alone weigh the points through the law's slope",
+          "[problems][study]") {
+    // Thresholds θ_stop(H) on the seed's law with an error in θ only: the fit is weighted (the
+    // effective variance (dH/dθ σ_θ)², from an unweighted first pass), exact points give the
+    // law back, and scattered ones are scaled by Birge's ratio.
+    std::vector<FitPoint> exact, scattered;
+    int k = 0;
+    for (double h : {2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0}) {
+        const double theta = (1.2 * 35.0 + 13.5 * h) / (h + 1.2); // H_stop⁻¹(h)
+        exact.push_back({theta, h, 0.3, 0.0});
+        scattered.push_back({theta + (k++ % 2 == 0 ? 0.4 : -0.4), h, 0.1, 0.0});
+    }
+    const FitResult fit = fit_law(FitLaw::arrest, exact, std::vector<double>{1.0, 30.0, 12.0});
+    REQUIRE(fit.ok);
+    CHECK(fit.weighted);
+    CHECK(fit.parameters[0] == Approx(1.2).epsilon(1e-6));
+    CHECK(fit.parameters[1] == Approx(35.0).epsilon(1e-6));
+    CHECK(fit.parameters[2] == Approx(13.5).epsilon(1e-6));
+    const FitResult noisy =
+        fit_law(FitLaw::arrest, scattered, std::vector<double>{1.0, 30.0, 12.0});
+    REQUIRE(noisy.ok);
+    CHECK(noisy.weighted);
+    CHECK(noisy.scaled); // ±0.4 about the law with error bars of 0.1: χ²/ν ≫ 1
+    CHECK(std::abs(noisy.parameters[2] - 13.5) < 5.0 * noisy.errors[2]);
+}
+
+TEST_CASE("study: an arrest fit of free flights, its criterion a series over a point's value",
+          "[problems][study]") {
+    // Grain 0 at speed v, grain 1 at rest: kinetic energy π v²/8. Arrested when that over
+    // values.scale = 2 is below 0.25: v = 0 and 1 (π/16 = 0.196) arrested, v = 2 (π/4) flowing,
+    // so the threshold of H = 1 is v = 1.5 ± 1/√12; H = 2 has flowing runs only. One threshold
+    // cannot fix the arrest law's three parameters: the fit says so.
+    const std::string scene =
+        (std::filesystem::path(GRAINS_SOURCE_DIR) / "problems/scenes/two_grains.toml").string();
+    std::string text = "scene = \"" + scene +
+                       "\"\nmethods = [\"free\"]\nseries = [\"kinetic_energy\"]\n"
+                       "set = [\"grain.1.velocity=[0,0]\"]\n";
+    for (const auto& [v, h] : std::vector<std::pair<int, int>>{{0, 1}, {1, 1}, {2, 1}, {2, 2}}) {
+        text += "[[point]]\nname = \"v" + std::to_string(v) + "H" + std::to_string(h) +
+                "\"\nset = [\"grain.0.velocity=[" + std::to_string(v) +
+                ",0]\"]\nvalues = { v = " + std::to_string(v) + ", H = " + std::to_string(h) +
+                ", scale = 2 }\n";
+    }
+    text += "[[fit]]\nlaw = \"arrest\"\nx = \"values.v\"\ny = \"values.H\"\n"
+            "arrest_series = \"kinetic_energy / values.scale\"\narrest_below = 0.25\n";
+    StudyCommand command = quiet_study("arrest", text);
+    std::ostringstream out;
+    REQUIRE(study_command(command, out) == 0);
+    const std::string points = test::read_text(command.directory / "fit-1-points.csv");
+    std::istringstream lines(points);
+    std::string header, fitted;
+    std::getline(lines, header);
+    std::getline(lines, fitted);
+    CHECK(header == "method,role,x,sx,y,sy");
+    CHECK_THAT(fitted, Catch::StartsWith("free,fitted,1.5,0.288675134594812"));
+    CHECK_THAT(points, Catch::Contains("free,arrested,1,0,1,0") &&
+                           Catch::Contains("free,flowing,2,0,1,0") &&
+                           Catch::Contains("free,flowing,2,0,2,0"));
+    const std::string report = test::read_text(command.directory / "study.md");
+    CHECK_THAT(report, Catch::Contains("1 points for 3 parameters") &&
+                           Catch::Contains("y = 2: every run flowed"));
 }
