@@ -125,8 +125,9 @@ def main():
                 xs_all += [number(q["x"]) for q in points if q["method"] == method]
             xs = used[0] + unsettled[0] + (xs_all if arrest else [])
             xs_all += [] if arrest else xs
-            ax.errorbar(used[0], used[1], xerr=used[2], yerr=used[3], fmt=marker, ms=4,
-                        capsize=2, label=method, color="C%d" % m)
+            if not arrest:
+                ax.errorbar(used[0], used[1], xerr=used[2], yerr=used[3], fmt=marker, ms=4,
+                            capsize=2, label=method, color="C%d" % m)
             if unsettled[0]:
                 ax.errorbar(unsettled[0], unsettled[1], xerr=unsettled[2], yerr=unsettled[3],
                             fmt=marker, ms=4, capsize=2, mfc="none", color="C%d" % m,

@@ -11,54 +11,79 @@ namespace grains {
 
 namespace {
 
-// ∂y/∂p at x, one entry per parameter.
-Eigen::VectorXd gradient(FitLaw law, std::span<const double> p, double x) {
-    Eigen::VectorXd g(static_cast<Eigen::Index>(p.size()));
-    switch (law) {
-    case FitLaw::linear:
-        g << 1.0, x;
-        break;
-    case FitLaw::proportional:
-        g << x;
-        break;
-    case FitLaw::arrest: {
-        const double u = x - p[2];
-        g << (p[1] - x) / u, p[0] / u, p[0] * (p[1] - x) / (u * u);
-        break;
-    }
-    }
-    return g;
-}
+// The function whose residuals a fit minimises: the law y(x), or, for the arrest law on points
+// with errors in x only, its inverse x(y) = (p0 p1 + p2 y)/(y + p0), θ_stop(H) =
+// (B θ_M + θ_m H)/(H + B), fitted to the points with their axes exchanged. The effective
+// variance linearises the law about each point, which fails near its asymptote x = p2 (the
+// plateau of thick layers at θ_stop ≈ θ_m): there the weights (dy/dx σ_x)⁻² vanish and χ²
+// falls without bound as p2 reaches the points; the residual in x is the exact one.
+struct Model {
+    FitLaw law;
+    bool inverse = false;
 
-// dy/dx at x: what an error of x becomes in y.
-double slope(FitLaw law, std::span<const double> p, double x) {
-    switch (law) {
-    case FitLaw::linear:
-        return p[1];
-    case FitLaw::proportional:
-        return p[0];
-    case FitLaw::arrest:
-        return -p[0] * (p[1] - p[2]) / ((x - p[2]) * (x - p[2]));
+    double value(std::span<const double> p, double x) const {
+        return inverse ? (p[0] * p[1] + p[2] * x) / (x + p[0]) : fit_law_value(law, p, x);
     }
-    return 0.0;
-}
 
-// The arrest law is defined for x > p2 only (θ above θ_m).
-bool in_domain(FitLaw law, std::span<const double> p, std::span<const FitPoint> points) {
-    if (law != FitLaw::arrest) {
-        return true;
+    // ∂value/∂p at x, one entry per parameter.
+    Eigen::VectorXd gradient(std::span<const double> p, double x) const {
+        Eigen::VectorXd g(static_cast<Eigen::Index>(p.size()));
+        if (inverse) {
+            const double u = x + p[0];
+            g << x * (p[1] - p[2]) / (u * u), p[0] / u, x / u;
+            return g;
+        }
+        switch (law) {
+        case FitLaw::linear:
+            g << 1.0, x;
+            break;
+        case FitLaw::proportional:
+            g << x;
+            break;
+        case FitLaw::arrest: {
+            const double u = x - p[2];
+            g << (p[1] - x) / u, p[0] / u, p[0] * (p[1] - x) / (u * u);
+            break;
+        }
+        }
+        return g;
     }
-    return std::all_of(points.begin(), points.end(), [&](const FitPoint& q) { return q.x > p[2]; });
-}
 
-double chi2_of(FitLaw law, std::span<const double> p, std::span<const FitPoint> points,
+    // d value/dx at x: what an error of x becomes in y.
+    double slope(std::span<const double> p, double x) const {
+        if (inverse) {
+            return p[0] * (p[2] - p[1]) / ((x + p[0]) * (x + p[0]));
+        }
+        switch (law) {
+        case FitLaw::linear:
+            return p[1];
+        case FitLaw::proportional:
+            return p[0];
+        case FitLaw::arrest:
+            return -p[0] * (p[1] - p[2]) / ((x - p[2]) * (x - p[2]));
+        }
+        return 0.0;
+    }
+
+    // The arrest law is defined for x > p2 only (θ above θ_m), its inverse for y > −p0.
+    bool in_domain(std::span<const double> p, std::span<const FitPoint> points) const {
+        if (law != FitLaw::arrest) {
+            return true;
+        }
+        return std::all_of(points.begin(), points.end(), [&](const FitPoint& q) {
+            return inverse ? q.x + p[0] > 0.0 : q.x > p[2];
+        });
+    }
+};
+
+double chi2_of(const Model& model, std::span<const double> p, std::span<const FitPoint> points,
                const std::vector<double>& weight) {
-    if (!in_domain(law, p, points)) {
+    if (!model.in_domain(p, points)) {
         return std::numeric_limits<double>::infinity();
     }
     double chi2 = 0.0;
     for (std::size_t k = 0; k < points.size(); ++k) {
-        const double r = points[k].y - fit_law_value(law, p, points[k].x);
+        const double r = points[k].y - model.value(p, points[k].x);
         chi2 += weight[k] * r * r;
     }
     return std::isfinite(chi2) ? chi2 : std::numeric_limits<double>::infinity();
@@ -89,10 +114,10 @@ std::vector<double> start_values(FitLaw law, std::span<const FitPoint> points) {
 
 // Levenberg–Marquardt at fixed weights; returns false when it cannot decrease χ² to a
 // stationary point in the iterations allowed.
-bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<double>& weight,
-              std::vector<double>& p) {
+bool minimise(const Model& model, std::span<const FitPoint> points,
+              const std::vector<double>& weight, std::vector<double>& p) {
     const auto m = static_cast<Eigen::Index>(p.size());
-    double chi2 = chi2_of(law, p, points, weight);
+    double chi2 = chi2_of(model, p, points, weight);
     if (!std::isfinite(chi2)) {
         return false;
     }
@@ -101,8 +126,8 @@ bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<do
         Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m, m);
         Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
         for (std::size_t k = 0; k < points.size(); ++k) {
-            const Eigen::VectorXd g = gradient(law, p, points[k].x);
-            const double r = points[k].y - fit_law_value(law, p, points[k].x);
+            const Eigen::VectorXd g = model.gradient(p, points[k].x);
+            const double r = points[k].y - model.value(p, points[k].x);
             a += weight[k] * g * g.transpose();
             b += weight[k] * r * g;
         }
@@ -115,7 +140,7 @@ bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<do
             for (Eigen::Index j = 0; j < m; ++j) {
                 trial[static_cast<std::size_t>(j)] += step(j);
             }
-            const double c = chi2_of(law, trial, points, weight);
+            const double c = chi2_of(model, trial, points, weight);
             if (c <= chi2) {
                 const double change = chi2 - c;
                 const double size = step.norm();
@@ -214,28 +239,38 @@ FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const 
     });
     std::vector<double> p =
         start.empty() ? start_values(law, points) : std::vector<double>(start.begin(), start.end());
+    // Errors in x only: the arrest law by its inverse (Model), the points' axes exchanged; the
+    // other laws by the effective variance, from an unweighted first pass that gives the slope
+    // (for a straight line the two are the same residual).
+    const Model model{law, law == FitLaw::arrest && result.weighted && !y_errors};
+    std::vector<FitPoint> fitted(points.begin(), points.end());
+    if (model.inverse) {
+        for (FitPoint& q : fitted) {
+            q = {q.y, q.x, 0.0, q.sx};
+        }
+    }
+    const bool first_weighted = y_errors || model.inverse;
     std::vector<double> weight(points.size(), 1.0);
     // Effective variance: the weights depend on the slope at the solution, which depends on the
     // weights; a few passes reach the fixed point to far below the error bars.
     for (int pass = 0; pass < (result.weighted ? 6 : 1); ++pass) {
-        // Without an error in y everywhere the first pass is unweighted: its slope weighs x.
-        if (result.weighted && (pass > 0 || y_errors)) {
-            for (std::size_t k = 0; k < points.size(); ++k) {
-                const double sx = std::isfinite(points[k].sx) ? points[k].sx : 0.0;
-                const double s = pass == 0 ? 0.0 : slope(law, p, points[k].x) * sx;
-                weight[k] = 1.0 / (points[k].sy * points[k].sy + s * s);
+        if (result.weighted && (pass > 0 || first_weighted)) {
+            for (std::size_t k = 0; k < fitted.size(); ++k) {
+                const double sx = std::isfinite(fitted[k].sx) ? fitted[k].sx : 0.0;
+                const double s = pass == 0 ? 0.0 : model.slope(p, fitted[k].x) * sx;
+                weight[k] = 1.0 / (fitted[k].sy * fitted[k].sy + s * s);
             }
         }
-        if (!minimise(law, points, weight, p)) {
+        if (!minimise(model, fitted, weight, p)) {
             result.failure = "no convergence (try other start values)";
             return result;
         }
     }
-    result.chi2 = chi2_of(law, p, points, weight);
+    result.chi2 = chi2_of(model, p, fitted, weight);
     const auto n = static_cast<Eigen::Index>(m);
     Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-    for (std::size_t k = 0; k < points.size(); ++k) {
-        const Eigen::VectorXd g = gradient(law, p, points[k].x);
+    for (std::size_t k = 0; k < fitted.size(); ++k) {
+        const Eigen::VectorXd g = model.gradient(p, fitted[k].x);
         a += weight[k] * g * g.transpose();
     }
     const Eigen::FullPivLU<Eigen::MatrixXd> lu(a);

@@ -12,7 +12,8 @@
 // Parameter errors come from the covariance (JᵀWJ)⁻¹, multiplied by χ²/ν when that exceeds 1
 // (Birge's ratio: the points scatter more than their error bars say, which the steady-state
 // error bars of short runs often do). Points with an error in x only (arrest thresholds: θ
-// bracketed, H exact) are weighted by that error through the slope, from an unweighted start.
+// bracketed, H exact) are fitted by their residuals in x: the arrest law through its inverse
+// θ = (B θ_M + θ_m H)/(H + B), the others by the effective variance (exact for them).
 // Points without error bars (σ_x = σ_y = 0 or not finite somewhere) are fitted unweighted,
 // their errors then from the residual scatter alone.
 #include "problems/study/study_file.hpp"

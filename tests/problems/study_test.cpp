@@ -297,30 +297,39 @@ TEST_CASE("study fits: arrest thresholds bracket each thickness between arrested
     CHECK_THAT(t.notes[1], Catch::Contains("y = 12: every run arrested"));
 }
 
-TEST_CASE("study fits: errors of x alone weigh the points through the law's slope",
+TEST_CASE("study fits: arrest thresholds with errors in θ only are fitted in θ",
           "[problems][study]") {
-    // Thresholds θ_stop(H) on the seed's law with an error in θ only: the fit is weighted (the
-    // effective variance (dH/dθ σ_θ)², from an unweighted first pass), exact points give the
-    // law back, and scattered ones are scaled by Birge's ratio.
+    // Thresholds θ_stop(H) on the seed's law with an error in θ only: the fit is weighted, by
+    // the residuals in θ of the inverse law θ = (B θ_M + θ_m H)/(H + B). Exact points give the
+    // law back; scattered ones are scaled by Birge's ratio; and thick layers arrested at one
+    // angle (a plateau at θ_m, where H(θ) is vertical and its linearised weights vanish) still
+    // fit, with θ_m just below the plateau.
     std::vector<FitPoint> exact, scattered;
     int k = 0;
     for (double h : {2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0}) {
-        const double theta = (1.2 * 35.0 + 13.5 * h) / (h + 1.2); // H_stop⁻¹(h)
+        const double theta = (1.2 * 35.0 + 13.5 * h) / (h + 1.2);
         exact.push_back({theta, h, 0.3, 0.0});
         scattered.push_back({theta + (k++ % 2 == 0 ? 0.4 : -0.4), h, 0.1, 0.0});
     }
-    const FitResult fit = fit_law(FitLaw::arrest, exact, std::vector<double>{1.0, 30.0, 12.0});
+    const FitResult fit = fit_law(FitLaw::arrest, exact);
     REQUIRE(fit.ok);
     CHECK(fit.weighted);
-    CHECK(fit.parameters[0] == Approx(1.2).epsilon(1e-6));
-    CHECK(fit.parameters[1] == Approx(35.0).epsilon(1e-6));
-    CHECK(fit.parameters[2] == Approx(13.5).epsilon(1e-6));
-    const FitResult noisy =
-        fit_law(FitLaw::arrest, scattered, std::vector<double>{1.0, 30.0, 12.0});
+    CHECK(fit.parameters[0] == Approx(1.2).epsilon(1e-8));
+    CHECK(fit.parameters[1] == Approx(35.0).epsilon(1e-8));
+    CHECK(fit.parameters[2] == Approx(13.5).epsilon(1e-8));
+    const FitResult noisy = fit_law(FitLaw::arrest, scattered);
     REQUIRE(noisy.ok);
-    CHECK(noisy.weighted);
     CHECK(noisy.scaled); // ±0.4 about the law with error bars of 0.1: χ²/ν ≫ 1
-    CHECK(std::abs(noisy.parameters[2] - 13.5) < 5.0 * noisy.errors[2]);
+    CHECK(std::abs(noisy.parameters[2] - 13.5) < 3.0 * noisy.errors[2]);
+    const std::vector<FitPoint> plateau{{18.75, 2.0, 0.15, 0.0},
+                                        {17.75, 4.0, 0.15, 0.0},
+                                        {15.75, 6.0, 0.15, 0.0},
+                                        {15.75, 8.0, 0.15, 0.0},
+                                        {15.75, 12.0, 0.15, 0.0}};
+    const FitResult flat = fit_law(FitLaw::arrest, plateau);
+    REQUIRE(flat.ok);
+    CHECK(flat.parameters[2] < 15.75);
+    CHECK(flat.parameters[2] > 14.0);
 }
 
 TEST_CASE("study: an arrest fit of free flights, its criterion a series over a point's value",
