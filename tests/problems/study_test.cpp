@@ -342,7 +342,7 @@ TEST_CASE("study: an arrest fit of free flights, its criterion a series over a p
         (std::filesystem::path(GRAINS_SOURCE_DIR) / "problems/scenes/two_grains.toml").string();
     std::string text = "scene = \"" + scene +
                        "\"\nmethods = [\"free\"]\nseries = [\"kinetic_energy\"]\n"
-                       "set = [\"grain.1.velocity=[0,0]\"]\n";
+                       "set = [\"grain.1.velocity=[0,0]\", \"duration=0.05\"]\n";
     for (const auto& [v, h] : std::vector<std::pair<int, int>>{{0, 1}, {1, 1}, {2, 1}, {2, 2}}) {
         text += "[[point]]\nname = \"v" + std::to_string(v) + "H" + std::to_string(h) +
                 "\"\nset = [\"grain.0.velocity=[" + std::to_string(v) +
