@@ -255,7 +255,7 @@ std::vector<FitOutcome> fit_all(const Study& study, const std::vector<StudyRun>&
             FitOutcome o{f, method, {}, {}, {}, {}};
             if (!fit.arrest_series.empty()) {
                 arrest_points(study, fit, runs, measures, o);
-                o.result = fit_law(fit.law, o.points, fit.start);
+                o.result = fit_law(fit.law, o.points, fit.start, fit.held);
                 outcomes.push_back(std::move(o));
                 continue;
             }
@@ -273,7 +273,7 @@ std::vector<FitOutcome> fit_all(const Study& study, const std::vector<StudyRun>&
                 }
                 points.push_back({x, y, sx, sy});
             }
-            o.result = fit_law(fit.law, points, fit.start);
+            o.result = fit_law(fit.law, points, fit.start, fit.held);
             outcomes.push_back(std::move(o));
         }
     }
@@ -375,7 +375,8 @@ std::string fits_markdown(const Study& study, const std::vector<FitOutcome>& fit
             md += (o.result.dof > 0 ? g(o.result.chi2 / static_cast<double>(o.result.dof)) : "—") +
                   (o.result.weighted ? "" : " (unweighted)") + " |";
             for (std::size_t p = 0; p < fit.parameters.size(); ++p) {
-                md += " " + g(o.result.parameters[p]) + " ± " + g(o.result.errors[p]) + " |";
+                md += " " + g(o.result.parameters[p]) +
+                      (fit.held[p] ? " (held)" : " ± " + g(o.result.errors[p])) + " |";
             }
             md += '\n';
         }

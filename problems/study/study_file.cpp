@@ -6,6 +6,7 @@
 #include "solvers/registry.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -102,6 +103,25 @@ StudyFit read_fit(TomlFields& f) {
     }
     if (f.has("x_max")) {
         fit.x_max = f.number("x_max", Range::any());
+    }
+    fit.held.assign(count, std::nullopt);
+    if (const toml::node* hold = f.raw("hold")) {
+        const toml::table* table = hold->as_table();
+        if (table == nullptr) {
+            f.fail("hold", "expected a table of parameter values: hold = { theta_M = 35.0 }");
+        }
+        for (const auto& [key, node] : *table) {
+            const std::string name(key.str());
+            const auto it = std::find(fit.parameters.begin(), fit.parameters.end(), name);
+            const std::optional<double> v = node.value<double>();
+            if (it == fit.parameters.end()) {
+                f.fail("hold", "\"" + name + "\" is not one of the fit's parameters");
+            }
+            if (!v || !std::isfinite(*v)) {
+                f.fail("hold", "\"" + name + "\" must be a finite number");
+            }
+            fit.held[static_cast<std::size_t>(it - fit.parameters.begin())] = *v;
+        }
     }
     fit.arrest_series = f.string("arrest_series", "");
     if (!fit.arrest_series.empty()) {

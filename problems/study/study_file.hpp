@@ -22,6 +22,7 @@
 //     reference = [0.25, 1.0]         # published values, drawn beside the fit
 //     arrest_series = "kinetic_energy / values.Mgd"   # the fit's points are arrest thresholds:
 //     arrest_below = 1e-5             # per y, the x between the arrested and the flowing runs
+//     hold = { theta_M = 35.0 }       # parameters kept at a value, not fitted
 //
 // Every key is checked as the scene reader checks its own (core/toml_fields.hpp): an unknown key,
 // a wrong type or an empty list is a SceneError naming the file, line and key.
@@ -45,10 +46,11 @@ struct StudyFit {
     FitLaw law = FitLaw::linear;
     std::string x; // a series name or "values.NAME"
     std::string y;
-    std::vector<std::string> parameters; // one name per parameter of the law
-    std::vector<double> reference;       // published values, or empty
-    std::optional<double> x_min, x_max;  // the points used (inclusive)
-    std::vector<double> start;           // starting values of a nonlinear fit
+    std::vector<std::string> parameters;     // one name per parameter of the law
+    std::vector<double> reference;           // published values, or empty
+    std::optional<double> x_min, x_max;      // the points used (inclusive)
+    std::vector<double> start;               // starting values of a nonlinear fit
+    std::vector<std::optional<double>> held; // per parameter: kept at this value (hold = {...})
     // An arrest fit (docs/study.md, "Arrest thresholds"): a run is arrested when the last
     // sample of `arrest_series` is below `arrest_below`; x and y are then values.NAME, and the
     // fit's points are, per value of y, the middle of the bracket in x between the arrested

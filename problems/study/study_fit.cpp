@@ -20,6 +20,22 @@ namespace {
 struct Model {
     FitLaw law;
     bool inverse = false;
+    std::vector<bool> held; // parameters kept at their start value
+
+    // Decouples the held parameters from the normal equations a δp = b: their step is 0.
+    void hold(Eigen::MatrixXd& a, Eigen::VectorXd* b) const {
+        for (std::size_t j = 0; j < held.size(); ++j) {
+            if (held[j]) {
+                const auto k = static_cast<Eigen::Index>(j);
+                a.row(k).setZero();
+                a.col(k).setZero();
+                a(k, k) = 1.0;
+                if (b != nullptr) {
+                    (*b)(k) = 0.0;
+                }
+            }
+        }
+    }
 
     double value(std::span<const double> p, double x) const {
         return inverse ? (p[0] * p[1] + p[2] * x) / (x + p[0]) : fit_law_value(law, p, x);
@@ -131,6 +147,7 @@ bool minimise(const Model& model, std::span<const FitPoint> points,
             a += weight[k] * g * g.transpose();
             b += weight[k] * r * g;
         }
+        model.hold(a, &b);
         bool accepted = false;
         while (lambda < 1e16) {
             Eigen::MatrixXd damped = a;
@@ -221,16 +238,21 @@ double fit_law_value(FitLaw law, std::span<const double> p, double x) {
     return 0.0;
 }
 
-FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const double> start) {
+FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const double> start,
+                  std::span<const std::optional<double>> held) {
     FitResult result;
     const std::size_t m = fit_parameter_count(law);
+    std::size_t free = m;
+    for (const std::optional<double>& h : held) {
+        free -= h.has_value() ? 1 : 0;
+    }
     result.points = points.size();
-    if (points.size() < m) {
+    if (points.size() < free) {
         result.failure =
-            std::to_string(points.size()) + " points for " + std::to_string(m) + " parameters";
+            std::to_string(points.size()) + " points for " + std::to_string(free) + " parameters";
         return result;
     }
-    result.dof = points.size() - m;
+    result.dof = points.size() - free;
     const auto positive = [](double s) { return std::isfinite(s) && s > 0.0; };
     const bool y_errors = std::all_of(points.begin(), points.end(),
                                       [&](const FitPoint& q) { return positive(q.sy); });
@@ -242,7 +264,13 @@ FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const 
     // Errors in x only: the arrest law by its inverse (Model), the points' axes exchanged; the
     // other laws by the effective variance, from an unweighted first pass that gives the slope
     // (for a straight line the two are the same residual).
-    const Model model{law, law == FitLaw::arrest && result.weighted && !y_errors};
+    Model model{law, law == FitLaw::arrest && result.weighted && !y_errors, std::vector<bool>(m)};
+    for (std::size_t j = 0; j < held.size() && j < m; ++j) {
+        if (held[j]) {
+            p[j] = *held[j];
+            model.held[j] = true;
+        }
+    }
     std::vector<FitPoint> fitted(points.begin(), points.end());
     if (model.inverse) {
         for (FitPoint& q : fitted) {
@@ -273,6 +301,7 @@ FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const 
         const Eigen::VectorXd g = model.gradient(p, fitted[k].x);
         a += weight[k] * g * g.transpose();
     }
+    model.hold(a, nullptr);
     const Eigen::FullPivLU<Eigen::MatrixXd> lu(a);
     if (!lu.isInvertible()) {
         result.failure = "the points do not determine the parameters (singular normal matrix)";
@@ -289,7 +318,9 @@ FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const 
     }
     result.parameters = p;
     for (Eigen::Index j = 0; j < n; ++j) {
-        result.errors.push_back(std::sqrt(std::max(covariance(j, j), 0.0)));
+        result.errors.push_back(model.held[static_cast<std::size_t>(j)]
+                                    ? 0.0
+                                    : std::sqrt(std::max(covariance(j, j), 0.0)));
     }
     result.ok = true;
     return result;

@@ -18,6 +18,7 @@
 // their errors then from the residual scatter alone.
 #include "problems/study/study_file.hpp"
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -61,6 +62,8 @@ ArrestThresholds arrest_thresholds(std::span<const ArrestRun> runs);
 // The law's value at x for the given parameters.
 double fit_law_value(FitLaw law, std::span<const double> p, double x);
 
-FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const double> start = {});
+// `held`: parameters kept at the given value (engaged entries), error 0, not counted in ν.
+FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const double> start = {},
+                  std::span<const std::optional<double>> held = {});
 
 } // namespace grains

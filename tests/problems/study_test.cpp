@@ -189,6 +189,10 @@ TEST_CASE("study file: its errors name the key and the problem", "[problems][stu
     CHECK_THAT(message("[[point]]\n[[fit]]\nlaw = \"linear\"\nx = \"a\"\ny = \"b\"\n"
                        "arrest_below = 1\n"),
                Catch::Contains("needs arrest_series"));
+    CHECK_THAT(message("[[point]]\nvalues = { v = 1 }\n[[fit]]\nlaw = \"arrest\"\nx = "
+                       "\"values.v\"\ny = \"values.v\"\nparameters = [\"B\", \"M\", \"m\"]\n"
+                       "hold = { theta_M = 35 }\n"),
+               Catch::Contains("\"theta_M\" is not one of the fit's parameters"));
 }
 
 TEST_CASE("study: free flights over three speeds, their kinetic energy fitted, then resumed",
@@ -367,4 +371,28 @@ TEST_CASE("study: an arrest fit of free flights, its criterion a series over a p
     const std::string report = test::read_text(command.directory / "study.md");
     CHECK_THAT(report, Catch::Contains("1 points for 3 parameters") &&
                            Catch::Contains("y = 2: every run flowed"));
+}
+
+TEST_CASE("study fits: a held parameter stays at its value and leaves the others to the points",
+          "[problems][study]") {
+    // Thresholds on the law with θ_M = 35: holding θ_M at 35 recovers B and θ_m exactly, with ν
+    // counting two parameters; holding it at 30 moves B and θ_m and leaves a residual.
+    std::vector<FitPoint> points;
+    for (double h : {2.0, 3.0, 4.0, 6.0, 8.0, 12.0}) {
+        points.push_back({(1.2 * 35.0 + 13.5 * h) / (h + 1.2), h, 0.2, 0.0});
+    }
+    const std::vector<std::optional<double>> at35{std::nullopt, 35.0, std::nullopt};
+    const FitResult fit = fit_law(FitLaw::arrest, points, {}, at35);
+    REQUIRE(fit.ok);
+    CHECK(fit.dof == 4);
+    CHECK(fit.parameters[1] == 35.0);
+    CHECK(fit.errors[1] == 0.0);
+    CHECK(fit.parameters[0] == Approx(1.2).epsilon(1e-8));
+    CHECK(fit.parameters[2] == Approx(13.5).epsilon(1e-8));
+    const std::vector<std::optional<double>> at30{std::nullopt, 30.0, std::nullopt};
+    const FitResult off = fit_law(FitLaw::arrest, points, {}, at30);
+    REQUIRE(off.ok);
+    CHECK(off.parameters[1] == 30.0);
+    CHECK(off.chi2 > 1e-6);
+    CHECK(off.errors[0] > 0.0);
 }
