@@ -49,25 +49,35 @@ void check_overrides(TomlFields& f, const std::vector<std::string>& overrides) {
     }
 }
 
+// An inline table of named finite numbers, `key = { a = 1.0, b = 2.0 }` (empty when absent).
+std::map<std::string, double> number_table(TomlFields& f, std::string_view key,
+                                           const std::string& example) {
+    std::map<std::string, double> numbers;
+    const toml::node* node = f.raw(key);
+    if (node == nullptr) {
+        return numbers;
+    }
+    const toml::table* table = node->as_table();
+    if (table == nullptr) {
+        f.fail(key, "expected a table of numbers: " + example);
+    }
+    for (const auto& [name, value] : *table) {
+        const std::optional<double> x = value.value<double>();
+        if (!x || !std::isfinite(*x)) {
+            f.fail(key, "\"" + std::string(name.str()) + "\" must be a finite number");
+        }
+        numbers[std::string(name.str())] = *x;
+    }
+    return numbers;
+}
+
 StudyPoint read_point(TomlFields& f, std::size_t index) {
     StudyPoint p;
     p.name = f.string("name", "point" + std::to_string(index + 1));
     check_name(f, p.name);
     p.overrides = f.strings("set", std::vector<std::string>{});
     check_overrides(f, p.overrides);
-    if (const toml::node* values = f.raw("values")) {
-        const toml::table* table = values->as_table();
-        if (table == nullptr) {
-            f.fail("values", "expected a table of numbers: values = { name = 1.0 }");
-        }
-        for (const auto& [key, node] : *table) {
-            const std::optional<double> x = node.value<double>();
-            if (!x || !std::isfinite(*x)) {
-                f.fail("values", "\"" + std::string(key.str()) + "\" must be a finite number");
-            }
-            p.values[std::string(key.str())] = *x;
-        }
-    }
+    p.values = number_table(f, "values", "values = { name = 1.0 }");
     f.finish();
     return p;
 }
@@ -105,23 +115,12 @@ StudyFit read_fit(TomlFields& f) {
         fit.x_max = f.number("x_max", Range::any());
     }
     fit.held.assign(count, std::nullopt);
-    if (const toml::node* hold = f.raw("hold")) {
-        const toml::table* table = hold->as_table();
-        if (table == nullptr) {
-            f.fail("hold", "expected a table of parameter values: hold = { theta_M = 35.0 }");
+    for (const auto& [name, value] : number_table(f, "hold", "hold = { theta_M = 35.0 }")) {
+        const auto it = std::find(fit.parameters.begin(), fit.parameters.end(), name);
+        if (it == fit.parameters.end()) {
+            f.fail("hold", "\"" + name + "\" is not one of the fit's parameters");
         }
-        for (const auto& [key, node] : *table) {
-            const std::string name(key.str());
-            const auto it = std::find(fit.parameters.begin(), fit.parameters.end(), name);
-            const std::optional<double> v = node.value<double>();
-            if (it == fit.parameters.end()) {
-                f.fail("hold", "\"" + name + "\" is not one of the fit's parameters");
-            }
-            if (!v || !std::isfinite(*v)) {
-                f.fail("hold", "\"" + name + "\" must be a finite number");
-            }
-            fit.held[static_cast<std::size_t>(it - fit.parameters.begin())] = *v;
-        }
+        fit.held[static_cast<std::size_t>(it - fit.parameters.begin())] = value;
     }
     fit.arrest_series = f.string("arrest_series", "");
     if (!fit.arrest_series.empty()) {

@@ -176,23 +176,23 @@ TEST_CASE("study file: its errors name the key and the problem", "[problems][stu
                Catch::Contains("neither a measured series"));
     CHECK_THAT(message("[[point]]\n[[fit]]\nlaw = \"cubic\"\nx = \"a\"\ny = \"b\"\n"),
                Catch::Contains("law"));
-    CHECK_THAT(message("series = [\"pressure\"]\n[[point]]\nvalues = { v = 1 }\n[[fit]]\nlaw = "
-                       "\"linear\"\nx = \"values.v\"\ny = \"pressure / values.w\"\n"),
-               Catch::Contains("[[fit]] 1") && Catch::Contains("has no value \"w\""));
-    CHECK_THAT(message("series = [\"pressure\"]\n[[point]]\nvalues = { v = 1 }\n[[fit]]\nlaw = "
-                       "\"linear\"\nx = \"values.v\"\ny = \"pressure / 2\"\n"),
+    // A fit of a study measuring `pressure`, whose one point has the value v.
+    const std::string fit_of_v =
+        "series = [\"pressure\"]\n[[point]]\nvalues = { v = 1 }\n[[fit]]\n";
+    CHECK_THAT(
+        message(fit_of_v + "law = \"linear\"\nx = \"values.v\"\ny = \"pressure / values.w\"\n"),
+        Catch::Contains("[[fit]] 1") && Catch::Contains("has no value \"w\""));
+    CHECK_THAT(message(fit_of_v + "law = \"linear\"\nx = \"values.v\"\ny = \"pressure / 2\"\n"),
                Catch::Contains("the divisor of SERIES / values.NAME must be values.NAME"));
-    CHECK_THAT(message("series = [\"pressure\"]\n[[point]]\nvalues = { v = 1 }\n[[fit]]\nlaw = "
-                       "\"arrest\"\nx = \"pressure\"\ny = \"values.v\"\narrest_series = "
-                       "\"pressure\"\narrest_below = 1\n"),
+    CHECK_THAT(message(fit_of_v + "law = \"arrest\"\nx = \"pressure\"\ny = \"values.v\"\n"
+                                  "arrest_series = \"pressure\"\narrest_below = 1\n"),
                Catch::Contains("an arrest fit's x and y are values.NAME"));
+    CHECK_THAT(message(fit_of_v + "law = \"arrest\"\nx = \"values.v\"\ny = \"values.v\"\n"
+                                  "parameters = [\"B\", \"M\", \"m\"]\nhold = { theta_M = 35 }\n"),
+               Catch::Contains("\"theta_M\" is not one of the fit's parameters"));
     CHECK_THAT(message("[[point]]\n[[fit]]\nlaw = \"linear\"\nx = \"a\"\ny = \"b\"\n"
                        "arrest_below = 1\n"),
                Catch::Contains("needs arrest_series"));
-    CHECK_THAT(message("[[point]]\nvalues = { v = 1 }\n[[fit]]\nlaw = \"arrest\"\nx = "
-                       "\"values.v\"\ny = \"values.v\"\nparameters = [\"B\", \"M\", \"m\"]\n"
-                       "hold = { theta_M = 35 }\n"),
-               Catch::Contains("\"theta_M\" is not one of the fit's parameters"));
 }
 
 TEST_CASE("study: free flights over three speeds, their kinetic energy fitted, then resumed",
