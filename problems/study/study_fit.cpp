@@ -5,59 +5,101 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace grains {
 
 namespace {
 
-// ∂y/∂p at x, one entry per parameter.
-Eigen::VectorXd gradient(FitLaw law, std::span<const double> p, double x) {
-    Eigen::VectorXd g(static_cast<Eigen::Index>(p.size()));
-    switch (law) {
-    case FitLaw::linear:
-        g << 1.0, x;
-        break;
-    case FitLaw::proportional:
-        g << x;
-        break;
-    case FitLaw::arrest: {
-        const double u = x - p[2];
-        g << (p[1] - x) / u, p[0] / u, p[0] * (p[1] - x) / (u * u);
-        break;
-    }
-    }
-    return g;
-}
+// The function whose residuals a fit minimises: the law y(x), or, for the arrest law on points
+// with errors in x only, its inverse x(y) = (p0 p1 + p2 y)/(y + p0), θ_stop(H) =
+// (B θ_M + θ_m H)/(H + B), fitted to the points with their axes exchanged. The effective
+// variance linearises the law about each point, which fails near its asymptote x = p2 (the
+// plateau of thick layers at θ_stop ≈ θ_m): there the weights (dy/dx σ_x)⁻² vanish and χ²
+// falls without bound as p2 reaches the points; the residual in x is the exact one.
+struct Model {
+    FitLaw law;
+    bool inverse = false;
+    std::vector<bool> held; // parameters kept at their start value
 
-// dy/dx at x: what an error of x becomes in y.
-double slope(FitLaw law, std::span<const double> p, double x) {
-    switch (law) {
-    case FitLaw::linear:
-        return p[1];
-    case FitLaw::proportional:
-        return p[0];
-    case FitLaw::arrest:
-        return -p[0] * (p[1] - p[2]) / ((x - p[2]) * (x - p[2]));
+    // Decouples the held parameters from the normal equations a δp = b: their step is 0.
+    void hold(Eigen::MatrixXd& a, Eigen::VectorXd* b) const {
+        for (std::size_t j = 0; j < held.size(); ++j) {
+            if (held[j]) {
+                const auto k = static_cast<Eigen::Index>(j);
+                a.row(k).setZero();
+                a.col(k).setZero();
+                a(k, k) = 1.0;
+                if (b != nullptr) {
+                    (*b)(k) = 0.0;
+                }
+            }
+        }
     }
-    return 0.0;
-}
 
-// The arrest law is defined for x > p2 only (θ above θ_m).
-bool in_domain(FitLaw law, std::span<const double> p, std::span<const FitPoint> points) {
-    if (law != FitLaw::arrest) {
-        return true;
+    double value(std::span<const double> p, double x) const {
+        return inverse ? (p[0] * p[1] + p[2] * x) / (x + p[0]) : fit_law_value(law, p, x);
     }
-    return std::all_of(points.begin(), points.end(), [&](const FitPoint& q) { return q.x > p[2]; });
-}
 
-double chi2_of(FitLaw law, std::span<const double> p, std::span<const FitPoint> points,
+    // ∂value/∂p at x, one entry per parameter.
+    Eigen::VectorXd gradient(std::span<const double> p, double x) const {
+        Eigen::VectorXd g(static_cast<Eigen::Index>(p.size()));
+        if (inverse) {
+            const double u = x + p[0];
+            g << x * (p[1] - p[2]) / (u * u), p[0] / u, x / u;
+            return g;
+        }
+        switch (law) {
+        case FitLaw::linear:
+            g << 1.0, x;
+            break;
+        case FitLaw::proportional:
+            g << x;
+            break;
+        case FitLaw::arrest: {
+            const double u = x - p[2];
+            g << (p[1] - x) / u, p[0] / u, p[0] * (p[1] - x) / (u * u);
+            break;
+        }
+        }
+        return g;
+    }
+
+    // d value/dx at x: what an error of x becomes in y.
+    double slope(std::span<const double> p, double x) const {
+        if (inverse) {
+            return p[0] * (p[2] - p[1]) / ((x + p[0]) * (x + p[0]));
+        }
+        switch (law) {
+        case FitLaw::linear:
+            return p[1];
+        case FitLaw::proportional:
+            return p[0];
+        case FitLaw::arrest:
+            return -p[0] * (p[1] - p[2]) / ((x - p[2]) * (x - p[2]));
+        }
+        return 0.0;
+    }
+
+    // The arrest law is defined for x > p2 only (θ above θ_m), its inverse for y > −p0.
+    bool in_domain(std::span<const double> p, std::span<const FitPoint> points) const {
+        if (law != FitLaw::arrest) {
+            return true;
+        }
+        return std::all_of(points.begin(), points.end(), [&](const FitPoint& q) {
+            return inverse ? q.x + p[0] > 0.0 : q.x > p[2];
+        });
+    }
+};
+
+double chi2_of(const Model& model, std::span<const double> p, std::span<const FitPoint> points,
                const std::vector<double>& weight) {
-    if (!in_domain(law, p, points)) {
+    if (!model.in_domain(p, points)) {
         return std::numeric_limits<double>::infinity();
     }
     double chi2 = 0.0;
     for (std::size_t k = 0; k < points.size(); ++k) {
-        const double r = points[k].y - fit_law_value(law, p, points[k].x);
+        const double r = points[k].y - model.value(p, points[k].x);
         chi2 += weight[k] * r * r;
     }
     return std::isfinite(chi2) ? chi2 : std::numeric_limits<double>::infinity();
@@ -88,10 +130,10 @@ std::vector<double> start_values(FitLaw law, std::span<const FitPoint> points) {
 
 // Levenberg–Marquardt at fixed weights; returns false when it cannot decrease χ² to a
 // stationary point in the iterations allowed.
-bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<double>& weight,
-              std::vector<double>& p) {
+bool minimise(const Model& model, std::span<const FitPoint> points,
+              const std::vector<double>& weight, std::vector<double>& p) {
     const auto m = static_cast<Eigen::Index>(p.size());
-    double chi2 = chi2_of(law, p, points, weight);
+    double chi2 = chi2_of(model, p, points, weight);
     if (!std::isfinite(chi2)) {
         return false;
     }
@@ -100,11 +142,12 @@ bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<do
         Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m, m);
         Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
         for (std::size_t k = 0; k < points.size(); ++k) {
-            const Eigen::VectorXd g = gradient(law, p, points[k].x);
-            const double r = points[k].y - fit_law_value(law, p, points[k].x);
+            const Eigen::VectorXd g = model.gradient(p, points[k].x);
+            const double r = points[k].y - model.value(p, points[k].x);
             a += weight[k] * g * g.transpose();
             b += weight[k] * r * g;
         }
+        model.hold(a, &b);
         bool accepted = false;
         while (lambda < 1e16) {
             Eigen::MatrixXd damped = a;
@@ -114,7 +157,7 @@ bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<do
             for (Eigen::Index j = 0; j < m; ++j) {
                 trial[static_cast<std::size_t>(j)] += step(j);
             }
-            const double c = chi2_of(law, trial, points, weight);
+            const double c = chi2_of(model, trial, points, weight);
             if (c <= chi2) {
                 const double change = chi2 - c;
                 const double size = step.norm();
@@ -143,6 +186,46 @@ bool minimise(FitLaw law, std::span<const FitPoint> points, const std::vector<do
 
 } // namespace
 
+ArrestThresholds arrest_thresholds(std::span<const ArrestRun> runs) {
+    ArrestThresholds out;
+    std::vector<double> ys;
+    for (const ArrestRun& r : runs) {
+        if (std::find(ys.begin(), ys.end(), r.y) == ys.end()) {
+            ys.push_back(r.y);
+        }
+    }
+    std::sort(ys.begin(), ys.end());
+    const auto text = [](double v) {
+        std::ostringstream s;
+        s << v;
+        return s.str();
+    };
+    for (double y : ys) {
+        double arrested = -std::numeric_limits<double>::infinity();
+        double flowing = std::numeric_limits<double>::infinity();
+        for (const ArrestRun& r : runs) {
+            if (r.y == y && r.arrested) {
+                arrested = std::max(arrested, r.x);
+            } else if (r.y == y) {
+                flowing = std::min(flowing, r.x);
+            }
+        }
+        if (!std::isfinite(arrested) || !std::isfinite(flowing)) {
+            out.notes.push_back("y = " + text(y) + ": every run " +
+                                (std::isfinite(arrested) ? "arrested" : "flowed") +
+                                ", no threshold bracketed");
+            continue;
+        }
+        if (flowing < arrested) {
+            out.notes.push_back("y = " + text(y) + ": a run flowed at x = " + text(flowing) +
+                                " below one arrested at x = " + text(arrested));
+        }
+        out.points.push_back(
+            {0.5 * (arrested + flowing), y, std::abs(flowing - arrested) / std::sqrt(12.0), 0.0});
+    }
+    return out;
+}
+
 double fit_law_value(FitLaw law, std::span<const double> p, double x) {
     switch (law) {
     case FitLaw::linear:
@@ -155,44 +238,70 @@ double fit_law_value(FitLaw law, std::span<const double> p, double x) {
     return 0.0;
 }
 
-FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const double> start) {
+FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const double> start,
+                  std::span<const std::optional<double>> held) {
     FitResult result;
     const std::size_t m = fit_parameter_count(law);
+    std::size_t free = m;
+    for (const std::optional<double>& h : held) {
+        free -= h.has_value() ? 1 : 0;
+    }
     result.points = points.size();
-    if (points.size() < m) {
+    if (points.size() < free) {
         result.failure =
-            std::to_string(points.size()) + " points for " + std::to_string(m) + " parameters";
+            std::to_string(points.size()) + " points for " + std::to_string(free) + " parameters";
         return result;
     }
-    result.dof = points.size() - m;
-    result.weighted = std::all_of(points.begin(), points.end(), [](const FitPoint& q) {
-        return std::isfinite(q.sy) && q.sy > 0.0;
+    result.dof = points.size() - free;
+    const auto positive = [](double s) { return std::isfinite(s) && s > 0.0; };
+    const bool y_errors = std::all_of(points.begin(), points.end(),
+                                      [&](const FitPoint& q) { return positive(q.sy); });
+    result.weighted = std::all_of(points.begin(), points.end(), [&](const FitPoint& q) {
+        return positive(q.sy) || (positive(q.sx) && std::isfinite(q.sy));
     });
     std::vector<double> p =
         start.empty() ? start_values(law, points) : std::vector<double>(start.begin(), start.end());
+    // Errors in x only: the arrest law by its inverse (Model), the points' axes exchanged; the
+    // other laws by the effective variance, from an unweighted first pass that gives the slope
+    // (for a straight line the two are the same residual).
+    Model model{law, law == FitLaw::arrest && result.weighted && !y_errors, std::vector<bool>(m)};
+    for (std::size_t j = 0; j < held.size() && j < m; ++j) {
+        if (held[j]) {
+            p[j] = *held[j];
+            model.held[j] = true;
+        }
+    }
+    std::vector<FitPoint> fitted(points.begin(), points.end());
+    if (model.inverse) {
+        for (FitPoint& q : fitted) {
+            q = {q.y, q.x, 0.0, q.sx};
+        }
+    }
+    const bool first_weighted = y_errors || model.inverse;
     std::vector<double> weight(points.size(), 1.0);
     // Effective variance: the weights depend on the slope at the solution, which depends on the
     // weights; a few passes reach the fixed point to far below the error bars.
     for (int pass = 0; pass < (result.weighted ? 6 : 1); ++pass) {
-        if (result.weighted) {
-            for (std::size_t k = 0; k < points.size(); ++k) {
-                const double sx = std::isfinite(points[k].sx) ? points[k].sx : 0.0;
-                const double s = pass == 0 ? 0.0 : slope(law, p, points[k].x) * sx;
-                weight[k] = 1.0 / (points[k].sy * points[k].sy + s * s);
+        if (result.weighted && (pass > 0 || first_weighted)) {
+            for (std::size_t k = 0; k < fitted.size(); ++k) {
+                const double sx = std::isfinite(fitted[k].sx) ? fitted[k].sx : 0.0;
+                const double s = pass == 0 ? 0.0 : model.slope(p, fitted[k].x) * sx;
+                weight[k] = 1.0 / (fitted[k].sy * fitted[k].sy + s * s);
             }
         }
-        if (!minimise(law, points, weight, p)) {
+        if (!minimise(model, fitted, weight, p)) {
             result.failure = "no convergence (try other start values)";
             return result;
         }
     }
-    result.chi2 = chi2_of(law, p, points, weight);
+    result.chi2 = chi2_of(model, p, fitted, weight);
     const auto n = static_cast<Eigen::Index>(m);
     Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-    for (std::size_t k = 0; k < points.size(); ++k) {
-        const Eigen::VectorXd g = gradient(law, p, points[k].x);
+    for (std::size_t k = 0; k < fitted.size(); ++k) {
+        const Eigen::VectorXd g = model.gradient(p, fitted[k].x);
         a += weight[k] * g * g.transpose();
     }
+    model.hold(a, nullptr);
     const Eigen::FullPivLU<Eigen::MatrixXd> lu(a);
     if (!lu.isInvertible()) {
         result.failure = "the points do not determine the parameters (singular normal matrix)";
@@ -209,7 +318,9 @@ FitResult fit_law(FitLaw law, std::span<const FitPoint> points, std::span<const 
     }
     result.parameters = p;
     for (Eigen::Index j = 0; j < n; ++j) {
-        result.errors.push_back(std::sqrt(std::max(covariance(j, j), 0.0)));
+        result.errors.push_back(model.held[static_cast<std::size_t>(j)]
+                                    ? 0.0
+                                    : std::sqrt(std::max(covariance(j, j), 0.0)));
     }
     result.ok = true;
     return result;
