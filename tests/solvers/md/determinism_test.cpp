@@ -183,3 +183,30 @@ TEST_CASE("md determinism: grains run --threads 1 and 2 write the same datasets"
         std::filesystem::remove(std::filesystem::path(p).replace_extension(".xdmf"));
     }
 }
+
+// The moving boundaries above the parallel threshold: the drives' loads, the cell's stress
+// and the Lees–Edwards images are sums over contacts, and must not depend on the thread count.
+TEST_CASE("md determinism: 1 and 2 threads give the same bits with rough-wall bodies and with a "
+          "stress-controlled Lees-Edwards cell",
+          "[solvers][md][validation][boundaries]") {
+    const std::filesystem::path root(GRAINS_SOURCE_DIR);
+    // The generated plane shear, 2600 disks between a fixed rough wall and a servo-loaded one
+    // dragged along x, given a temperature so that they collide with each other and the walls
+    // at once.
+    const std::vector<std::string> walls = {
+        "duration=0.2",          "output_interval=0.04",           "box.upper=[120.0, 42.0]",
+        "generate.2.count=2600", "generate.2.upper=[120.0, 41.0]", "generate.2.temperature=50.0"};
+    const Scene<2> bodies = std::get<Scene<2>>(
+        read_scene_file(root / "problems/scenes/plane_shear_generated_2d.toml", walls));
+    REQUIRE(bodies.rigid_body_count() == 2);
+    check_threads(bodies);
+    // The wall-free plane shear, about 2600 disks (a hot gas, to collide at once), its height
+    // following σ_yy = 1.
+    const std::vector<std::string> cell = {"duration=0.2", "output_interval=0.04",
+                                           "cell.upper=[60.0, 70.0]",
+                                           "generate.0.temperature=50.0"};
+    const Scene<2> sheared =
+        std::get<Scene<2>>(read_scene_file(root / "problems/shear/le_shear_2d.toml", cell));
+    REQUIRE(sheared.cell.any_stress_axis());
+    check_threads(sheared);
+}
