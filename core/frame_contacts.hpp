@@ -23,10 +23,19 @@ struct FrameContacts {
     std::vector<Vec<D>> force;                      // (m × D)
     std::vector<double> gap;                        // (m) optional: < 0 is an overlap
     std::vector<std::uint8_t> status;               // (m) optional: 0 open, 1 sticking, 2 sliding
+    // (m × D) optional: the force of the method's last step, when `force` is a mean over the
+    // output interval (cd: impulses / T); zero for a contact that bore no force at that step.
+    // The contact network (force-bearing contacts, z, rattlers, mobilisation, fabric) is the
+    // last step's; the stress is the interval mean's (docs/theory/measurements.md).
+    std::vector<Vec<D>> last_step_force;
     // False when the method kept only part of the contacts it had (ed: the last
     // frame_collisions collisions of an interval): sums over the list are then not the total,
     // and the measurements that need them are NaN (docs/theory/measurements.md).
     bool complete = true;
+    // True when `force` is a mean over the output interval (cd's impulses, ed's momentum
+    // transfers, each divided by the interval), not the force at the instant (md): the
+    // profiles averaged over the interval take such contacts' stress as it is.
+    bool interval_mean = false;
 
     std::size_t size() const { return i.size(); }
     void clear() {
@@ -37,7 +46,13 @@ struct FrameContacts {
         force.clear();
         gap.clear();
         status.clear();
+        last_step_force.clear();
         complete = true;
+        interval_mean = false;
+    }
+    // The forces the contact network is built from: the last step's when the method gave them.
+    const std::vector<Vec<D>>& network_force() const {
+        return last_step_force.empty() ? force : last_step_force;
     }
 };
 

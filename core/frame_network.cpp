@@ -11,6 +11,7 @@ void build_frame_network(const FrameContacts<D>& c, std::size_t grains,
                          std::span<const std::uint8_t> boundary, std::size_t walls,
                          double threshold, FrameNetwork<D>& out) {
     const std::size_t m = c.size();
+    const std::vector<Vec<D>>& force = c.network_force();
     out.boundary_rank.assign(grains, 0);
     std::uint32_t boundary_count = 0;
     for (std::size_t g = 0; g < boundary.size() && g < grains; ++g) {
@@ -26,14 +27,14 @@ void build_frame_network(const FrameContacts<D>& c, std::size_t grains,
 
     double mean = 0.0;
     for (std::size_t k = 0; k < m; ++k) {
-        mean += std::abs(c.force[k].dot(c.normal[k]));
+        mean += std::abs(force[k].dot(c.normal[k]));
     }
     mean = m > 0 ? mean / static_cast<double>(m) : 0.0;
     out.frame_bearing.resize(m);
     out.keys.clear();
     out.frame_of.clear();
     for (std::size_t k = 0; k < m; ++k) {
-        out.frame_bearing[k] = std::abs(c.force[k].dot(c.normal[k])) > threshold * mean ? 1 : 0;
+        out.frame_bearing[k] = std::abs(force[k].dot(c.normal[k])) > threshold * mean ? 1 : 0;
         const std::uint32_t i = c.i[k], j = c.j[k];
         if (is_boundary(i) && is_boundary(j)) {
             continue;

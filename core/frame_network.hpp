@@ -7,7 +7,8 @@
 // in a rigid body) are not grains of the packing: like walls they are never removed as rattlers,
 // so a contact with one becomes a contact with a wall of the network, numbered after the scene's
 // walls (n + walls + rank of the boundary grain); contacts between two boundary grains are left
-// out. A contact bears force when |F·n| exceeds `threshold` times the mean |F·n| of the frame.
+// out. A contact bears force when |F·n| exceeds `threshold` times the mean |F·n| of the frame,
+// F the last step's force when the frame has it (FrameContacts::network_force).
 #include "core/contact_network.hpp"
 #include "core/frame_contacts.hpp"
 

@@ -410,8 +410,97 @@ void Measurements<D>::coordination(const FrameContacts<D>& contacts, const State
 }
 
 template <int D>
+double Measurements<D>::inertial(double shear_rate, double p) const {
+    // I = γ̇ √(m/(P d)) in 3D, γ̇ √(m/P) in 2D (PHYSICS.md §3), P the normal stress σ_gg.
+    if (!(p > 0.0)) {
+        return nan;
+    }
+    return std::abs(shear_rate) * std::sqrt(mean_mass_ / (D == 3 ? p * mean_diameter_ : p));
+}
+
+template <int D>
 void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& contacts,
                               std::span<double> out) {
+    const bool measured = measure_state(state, contacts, out, /*series=*/true);
+    if (layers_ == 0 || !measured) {
+        sum_.samples = 0;
+        return;
+    }
+    // The interval's mean: the samples taken inside it and this instant, each counted once
+    // (docs/theory/measurements.md); contacts that are already interval means (cd, ed) give
+    // the contact stress as they are.
+    ProfileSum& sum = sum_;
+    if (sum.samples > 0) {
+        const auto count = static_cast<double>(sum.samples + 1);
+        profiles_.lower = (sum.lower + profiles_.lower) / count;
+        profiles_.upper = (sum.upper + profiles_.upper) / count;
+        for (std::size_t k = 0; k < layers_; ++k) {
+            profiles_.solid_fraction[k] =
+                (sum.solid_fraction[k] + profiles_.solid_fraction[k]) / count;
+            layer_kinetic_[k] = (sum.kinetic[k] + layer_kinetic_[k]) / count;
+            if (!contacts.interval_mean) {
+                layer_contact_[k] = (sum.contact[k] + layer_contact_[k]) / count;
+            }
+            // An empty layer has no velocity at that sample: the mean is over the others.
+            double occupied = static_cast<double>(sum.occupied[k]);
+            Vec<D> velocity = sum.velocity[k];
+            double fluctuation = sum.velocity_fluctuation[k];
+            if (std::isfinite(profiles_.velocity_fluctuation[k])) {
+                occupied += 1.0;
+                velocity += profiles_.velocity[k];
+                fluctuation += profiles_.velocity_fluctuation[k];
+            }
+            if (occupied > 0.0) {
+                profiles_.velocity[k] = velocity / occupied;
+                profiles_.velocity_fluctuation[k] = fluctuation / occupied;
+            }
+        }
+    }
+    for (std::size_t k = 0; k < layers_; ++k) {
+        profiles_.stress[k] = layer_kinetic_[k] + layer_contact_[k];
+    }
+    profile_inertial_numbers(state);
+    sum.samples = 0;
+}
+
+template <int D>
+void Measurements<D>::sample(const State<D>& state, const FrameContacts<D>& contacts) {
+    if (layers_ == 0) {
+        return;
+    }
+    const bool measured = measure_state(state, contacts, {}, /*series=*/false);
+    const std::size_t N = layers_;
+    ProfileSum& sum = sum_;
+    if (sum.samples == 0) {
+        sum.lower = sum.upper = 0.0;
+        sum.solid_fraction.assign(N, 0.0);
+        sum.velocity.assign(N, Vec<D>::Zero());
+        sum.velocity_fluctuation.assign(N, 0.0);
+        sum.occupied.assign(N, 0);
+        sum.kinetic.assign(N, Tensor<D>::Zero());
+        sum.contact.assign(N, Tensor<D>::Zero());
+    }
+    if (!measured) {
+        return; // no grain, or a region with no extent: nothing to add
+    }
+    ++sum.samples;
+    sum.lower += profiles_.lower;
+    sum.upper += profiles_.upper;
+    for (std::size_t k = 0; k < N; ++k) {
+        sum.solid_fraction[k] += profiles_.solid_fraction[k];
+        sum.kinetic[k] += layer_kinetic_[k];
+        sum.contact[k] += layer_contact_[k];
+        if (std::isfinite(profiles_.velocity_fluctuation[k])) {
+            sum.velocity[k] += profiles_.velocity[k];
+            sum.velocity_fluctuation[k] += profiles_.velocity_fluctuation[k];
+            ++sum.occupied[k];
+        }
+    }
+}
+
+template <int D>
+bool Measurements<D>::measure_state(const State<D>& state, const FrameContacts<D>& contacts,
+                                    std::span<double> out, bool series) {
     std::fill(out.begin(), out.end(), nan);
     const std::size_t n = scene_.grain_count();
     const int g = axis_, f = flow_axis_;
@@ -426,7 +515,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     }
     if (n == 0 || free_grains_ == 0 || region_.empty() ||
         !(region_.upper - region_.lower).allFinite()) {
-        return;
+        return false;
     }
     const double V = region_.volume();
     const double lo = region_.lower[g], hi = region_.upper[g];
@@ -446,6 +535,8 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         profiles_.velocity_fluctuation.assign(N, 0.0);
         profiles_.stress.assign(N, Tensor<D>::Zero());
         profiles_.inertial_number.assign(N, nan);
+        layer_kinetic_.assign(N, Tensor<D>::Zero());
+        layer_contact_.assign(N, Tensor<D>::Zero());
         layer_mass_.assign(N, 0.0);
     }
     const bool periodic_grid = region_.periodic_axis;
@@ -486,7 +577,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
             const std::size_t k = layer_of(y, profiles_.lower, h, N);
             profiles_.velocity[k] += m * v;
             layer_mass_[k] += m;
-            profiles_.stress[k] += m * dv * dv.transpose();
+            layer_kinetic_[k] += m * dv * dv.transpose();
         }
         if (!in_region(y)) {
             continue;
@@ -505,7 +596,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     // each branch by the same rule; mobilisation and fabric over the force-bearing ones.
     // A partial list (ed past frame_collisions in an interval) gives no force-based quantity.
     const bool forces = contacts.complete;
-    if (forces) {
+    if (forces && series) {
         coordination(contacts, state);
     } else {
         z_ = z_star_ = rattler_fraction_ = nan;
@@ -515,6 +606,7 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     Vec<D> moment4 = Vec<D>::Zero();
     double fabric_weight = 0.0, bearing_weight = 0.0, limit_weight = 0.0;
     const double mu = scene_.law.friction, tolerance = scene_.measure.mobilisation_tolerance;
+    const std::vector<Vec<D>>& network_force = contacts.network_force();
     for (std::size_t c = 0; forces && c < contacts.size(); ++c) {
         const std::uint32_t i = contacts.i[c], j = contacts.j[c];
         if (j < n && boundary_[i] != 0 && boundary_[j] != 0) {
@@ -532,15 +624,16 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         const Tensor<D> fl = force * branch.transpose();
         contact += w * fl;
         if (N > 0) {
-            for_segment_layers(
-                y0, y1, profiles_.lower, h, N, periodic_grid,
-                [&](std::size_t k, double part) { profiles_.stress[k] += part * fl; });
+            for_segment_layers(y0, y1, profiles_.lower, h, N, periodic_grid,
+                               [&](std::size_t k, double part) { layer_contact_[k] += part * fl; });
         }
-        if (w <= 0.0 || network_->frame.frame_bearing[c] == 0) {
+        if (w <= 0.0 || !series || network_->frame.frame_bearing[c] == 0) {
             continue;
         }
-        const double fn = force.dot(normal);
-        const double ft = (force - fn * normal).norm();
+        // The network's force: the last step's when the contacts are interval means (cd).
+        const Vec<D>& now = network_force[c];
+        const double fn = now.dot(normal);
+        const double ft = (now - fn * normal).norm();
         bearing_weight += w;
         if (ft >= (1.0 - tolerance) * mu * std::abs(fn)) {
             limit_weight += w;
@@ -552,83 +645,78 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         }
     }
 
-    const Tensor<D> sc = contact / V, sk = kinetic / V, s = sc + sk;
-    std::size_t o = 0;
-    for (const Tensor<D>* t : {&s, &sc, &sk}) {
-        for (int a = 0; a < D; ++a) {
-            for (int b = 0; b < D; ++b) {
-                out[o++] = (*t)(a, b);
+    if (series) {
+        const Tensor<D> sc = contact / V, sk = kinetic / V, s = sc + sk;
+        std::size_t o = 0;
+        for (const Tensor<D>* t : {&s, &sc, &sk}) {
+            for (int a = 0; a < D; ++a) {
+                for (int b = 0; b < D; ++b) {
+                    out[o++] = (*t)(a, b);
+                }
             }
         }
-    }
-    const double pressure = s.trace() / D;
-    const double normal_stress = s(g, g);
-    const double shear_stress = 0.5 * (s(f, g) + s(g, f));
-    Vec<D> sigma = Vec<D>::Constant(nan); // ascending
-    if (forces) {
-        sigma = symmetric_eigenvalues<D>(s);
-    }
+        const double pressure = s.trace() / D;
+        const double normal_stress = s(g, g);
+        const double shear_stress = 0.5 * (s(f, g) + s(g, f));
+        Vec<D> sigma = Vec<D>::Constant(nan); // ascending
+        if (forces) {
+            sigma = symmetric_eigenvalues<D>(s);
+        }
 
-    out[o++] = pressure;
-    out[o++] = normal_stress;
-    out[o++] = shear_stress;
-    out[o++] = sigma[D - 1] - sigma[0];
-    out[o++] = normal_stress > 0.0 ? std::abs(shear_stress) / normal_stress : nan;
-    for (int k = 0; k < D; ++k) {
-        out[o++] = sigma[D - 1 - k];
-    }
-    out[o++] = solid / V;
-    out[o++] = V;
-    out[o++] = z_star_;
-    out[o++] = z_;
-    out[o++] = rattler_fraction_;
-    out[o++] = forces && mu > 0.0 && bearing_weight > 0.0 ? limit_weight / bearing_weight : nan;
-    for (int a = 0; a < D; ++a) {
-        for (int b = 0; b < D; ++b) {
-            out[o++] = forces && fabric_weight > 0.0 ? fabric(a, b) / fabric_weight : nan;
+        out[o++] = pressure;
+        out[o++] = normal_stress;
+        out[o++] = shear_stress;
+        out[o++] = sigma[D - 1] - sigma[0];
+        out[o++] = normal_stress > 0.0 ? std::abs(shear_stress) / normal_stress : nan;
+        for (int k = 0; k < D; ++k) {
+            out[o++] = sigma[D - 1 - k];
         }
-    }
-    for (int a = 0; a < D; ++a) {
-        out[o++] = forces && fabric_weight > 0.0 ? moment4[a] / fabric_weight : nan;
-    }
-    // Shear rate: the slope of the mass-weighted least-squares fit of v_f against x_g.
-    const double spread = syy / sm - (sy / sm) * (sy / sm);
-    const double rate =
-        sm > 0.0 && spread > 0.0 ? (syv / sm - (sy / sm) * (sv / sm)) / spread : nan;
-    // I = γ̇ √(m/(P d)) in 3D, γ̇ √(m/P) in 2D (PHYSICS.md §3), P the normal stress σ_gg.
-    auto inertial = [&](double shear_rate, double p) {
-        if (!(p > 0.0)) {
-            return nan;
+        out[o++] = solid / V;
+        out[o++] = V;
+        out[o++] = z_star_;
+        out[o++] = z_;
+        out[o++] = rattler_fraction_;
+        out[o++] = forces && mu > 0.0 && bearing_weight > 0.0 ? limit_weight / bearing_weight : nan;
+        for (int a = 0; a < D; ++a) {
+            for (int b = 0; b < D; ++b) {
+                out[o++] = forces && fabric_weight > 0.0 ? fabric(a, b) / fabric_weight : nan;
+            }
         }
-        return std::abs(shear_rate) * std::sqrt(mean_mass_ / (D == 3 ? p * mean_diameter_ : p));
-    };
-    out[o++] = rate;
-    out[o++] = inertial(rate, normal_stress);
-    out[o++] = mass > 0.0 ? std::sqrt(fluctuation / mass) : nan;
-    const LawParameters& law = scene_.law;
-    double kappa = nan;
-    if (normal_stress > 0.0) {
-        if (law.normal == NormalLaw::hertz && law.youngs_modulus > 0.0) {
-            kappa = std::pow(law.youngs_modulus / normal_stress, 2.0 / 3.0);
-        } else if (law.has_kn()) {
-            kappa = law.kn / (D == 3 ? normal_stress * mean_diameter_ : normal_stress);
+        for (int a = 0; a < D; ++a) {
+            out[o++] = forces && fabric_weight > 0.0 ? moment4[a] / fabric_weight : nan;
         }
+        // Shear rate: the slope of the mass-weighted least-squares fit of v_f against x_g.
+        const double spread = syy / sm - (sy / sm) * (sy / sm);
+        const double rate =
+            sm > 0.0 && spread > 0.0 ? (syv / sm - (sy / sm) * (sv / sm)) / spread : nan;
+        out[o++] = rate;
+        out[o++] = inertial(rate, normal_stress);
+        out[o++] = mass > 0.0 ? std::sqrt(fluctuation / mass) : nan;
+        const LawParameters& law = scene_.law;
+        double kappa = nan;
+        if (normal_stress > 0.0) {
+            if (law.normal == NormalLaw::hertz && law.youngs_modulus > 0.0) {
+                kappa = std::pow(law.youngs_modulus / normal_stress, 2.0 / 3.0);
+            } else if (law.has_kn()) {
+                kappa = law.kn / (D == 3 ? normal_stress * mean_diameter_ : normal_stress);
+            }
+        }
+        out[o++] = kappa;
+        double eta = 0.0;
+        if (law.cohesion > 0.0) {
+            eta = law.has_kn() && normal_stress > 0.0
+                      ? law.cohesion * law.cohesion / (law.kn * normal_stress)
+                      : nan;
+        } else if (law.cohesion_force > 0.0) {
+            eta = normal_stress > 0.0
+                      ? law.cohesion_force / (normal_stress * std::pow(mean_diameter_, D - 1))
+                      : nan;
+        }
+        out[o++] = eta;
     }
-    out[o++] = kappa;
-    double eta = 0.0;
-    if (law.cohesion > 0.0) {
-        eta = law.has_kn() && normal_stress > 0.0
-                  ? law.cohesion * law.cohesion / (law.kn * normal_stress)
-                  : nan;
-    } else if (law.cohesion_force > 0.0) {
-        eta = normal_stress > 0.0
-                  ? law.cohesion_force / (normal_stress * std::pow(mean_diameter_, D - 1))
-                  : nan;
-    }
-    out[o++] = eta;
 
     if (N == 0) {
-        return;
+        return true;
     }
     // Layers: volumes, mean velocities, fluctuations about them, stresses and I.
     const double across = V / (hi - lo);
@@ -636,10 +724,12 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
     std::vector<double>& dvk = profiles_.velocity_fluctuation;
     for (std::size_t k = 0; k < N; ++k) {
         profiles_.solid_fraction[k] /= layer_volume;
-        profiles_.stress[k] /= layer_volume;
+        layer_kinetic_[k] /= layer_volume;
+        layer_contact_[k] /= layer_volume;
         if (!forces) {
-            profiles_.stress[k].setConstant(nan);
+            layer_contact_[k].setConstant(nan);
         }
+        profiles_.stress[k] = layer_kinetic_[k] + layer_contact_[k];
         if (layer_mass_[k] > 0.0) {
             profiles_.velocity[k] /= layer_mass_[k];
         } else {
@@ -653,8 +743,20 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         const std::size_t k = layer_of(state.position[i][g], profiles_.lower, h, N);
         dvk[k] += scene_.grains.mass[i] * (state.velocity[i] - profiles_.velocity[k]).squaredNorm();
     }
+    for (std::size_t k = 0; k < N; ++k) {
+        dvk[k] = layer_mass_[k] > 0.0 ? std::sqrt(dvk[k] / layer_mass_[k]) : nan;
+    }
+    return true;
+}
+
+template <int D>
+void Measurements<D>::profile_inertial_numbers(const State<D>& state) {
     // Local shear rate by central differences of the layers' mean flow velocity (one-sided at
     // the ends of a bounded gap; across a periodic face the Lees–Edwards jump γ̇ L is added).
+    const std::size_t N = profiles_.size();
+    const int g = axis_, f = flow_axis_;
+    const bool periodic_grid = region_.periodic_axis;
+    const double h = N > 0 ? (profiles_.upper - profiles_.lower) / static_cast<double>(N) : 0.0;
     const double jump = state.cell.shear_rate * (state.cell.upper[1] - state.cell.lower[1]);
     auto flow_velocity = [&](long long k) {
         const auto NN = static_cast<long long>(N);
@@ -672,7 +774,6 @@ void Measurements<D>::measure(const State<D>& state, const FrameContacts<D>& con
         return profiles_.velocity[static_cast<std::size_t>(k)][f] + add;
     };
     for (std::size_t k = 0; k < N; ++k) {
-        dvk[k] = layer_mass_[k] > 0.0 ? std::sqrt(dvk[k] / layer_mass_[k]) : nan;
         const auto kk = static_cast<long long>(k);
         long long below = kk - 1, above = kk + 1;
         if (!periodic_grid) {

@@ -20,7 +20,8 @@
 //   solid fraction, coordination z* (non-rattlers) and z, rattler fraction, mobilisation,
 //   fabric ⟨n ⊗ n⟩ and ⟨n_a⁴⟩, shear rate, inertial number, velocity fluctuation, κ, η.
 // Profiles (layer_thickness > 0): N layers dividing [lower, upper] before the exclusion, N fixed
-// at t = 0; per layer Φ, mean velocity, δv, σ and I.
+// at t = 0; per layer Φ, mean velocity, δv, σ and I, averaged over the output interval: the
+// mean of the states the method samples inside it (profile_every) and of the output instant.
 //
 // Cost: O(n + m) per instant, with buffers kept between instants.
 #include "core/frame_contacts.hpp"
@@ -74,12 +75,27 @@ class Measurements {
 
     // Measures the state with the contacts the method reported for it (the run loop calls this
     // at every output instant, after method.contacts). out has series_names().size() values.
+    // The profiles are the mean of the samples since the last measure() and of this instant.
     void measure(const State<D>& state, const FrameContacts<D>& contacts, std::span<double> out);
+    // Adds the profiles of a state inside the output interval (a step the method samples,
+    // Method::set_step_sampler) to the interval's mean, which the next measure() completes and
+    // writes. The stress of contacts that are interval means (FrameContacts::interval_mean)
+    // is taken at the output instant alone. No profiles: nothing to do.
+    void sample(const State<D>& state, const FrameContacts<D>& contacts);
+    // Samples added since the last measure().
+    std::size_t interval_samples() const { return sum_.samples; }
     // The region and profiles of the last measure().
     const MeasureRegion<D>& region() const { return region_; }
     const Profiles<D>& profiles() const { return profiles_; }
 
   private:
+    // The series (series = true, into out) and the profiles of one state, I excepted; false
+    // when there is nothing to measure (no free grain, a region with no extent).
+    bool measure_state(const State<D>& state, const FrameContacts<D>& contacts,
+                       std::span<double> out, bool series);
+    // I of each layer from the profiles' mean velocity and stress.
+    void profile_inertial_numbers(const State<D>& state);
+    double inertial(double shear_rate, double normal_stress) const;
     MeasureRegion<D> find_region(const State<D>& state) const;
     void mean_flow(const State<D>& state, double lower, double upper, std::size_t layers);
     Vec<D> flow_of(const State<D>& state, std::size_t i) const;
@@ -95,6 +111,17 @@ class Measurements {
 
     MeasureRegion<D> region_;
     Profiles<D> profiles_;
+    // The layers' kinetic and contact stresses of the last state measured.
+    std::vector<Tensor<D>> layer_kinetic_, layer_contact_;
+    // Sums of the samples of the interval (sample()); occupied: samples with grains in the layer.
+    struct ProfileSum {
+        std::size_t samples = 0;
+        double lower = 0.0, upper = 0.0;
+        std::vector<double> solid_fraction, velocity_fluctuation;
+        std::vector<Vec<D>> velocity;
+        std::vector<std::size_t> occupied;
+        std::vector<Tensor<D>> kinetic, contact;
+    } sum_;
     // The mean flow the velocity fluctuations are taken from: the cell's affine field, the
     // region's mean velocity, or layer means (flow_layers_ layers over [flow_lower_, flow_upper_)).
     enum class Flow { affine, uniform, layers } flow_ = Flow::uniform;

@@ -96,11 +96,28 @@ class Method {
     // method to stop advancing; nullptr or 0: run on.
     void set_stop(const std::atomic<int>* stop) { stop_ = stop; }
 
+    // Samples inside the output interval, for the profiles averaged over it (core/run_loop.cpp,
+    // docs/theory/measurements.md): a stepping method that supports it calls `sampler` after
+    // every step s of an advance with s % every = 0 (s counted from the run's start, so that a
+    // continued run samples the same steps), except the advance's last step (the run loop
+    // measures that state at the output instant), with `state` holding the positions and
+    // velocities of step s and contacts() reporting its contacts. every = 0 or no sampler: none.
+    // md samples; cd, ed and free do not (their profiles are those of the output instants).
+    void set_step_sampler(std::uint64_t every, std::function<void(const State<D>&)> sampler) {
+        sample_every_ = every;
+        sampler_ = std::move(sampler);
+    }
+
   protected:
     bool stop_requested() const {
         return stop_ != nullptr && stop_->load(std::memory_order_relaxed) != 0;
     }
     const std::atomic<int>* stop_flag() const { return stop_; }
+    // Whether step `step` (counted from the run's start) is one to sample (set_step_sampler).
+    bool sample_due(std::uint64_t step) const {
+        return sample_every_ > 0 && sampler_ && step % sample_every_ == 0;
+    }
+    void sample_step(const State<D>& state) const { sampler_(state); }
     void report_progress(double time) const {
         if (progress_) {
             progress_(time);
@@ -134,6 +151,8 @@ class Method {
     std::uint64_t stride_ = 1;
     std::chrono::steady_clock::time_point last_tick_ = std::chrono::steady_clock::now();
     const std::atomic<int>* stop_ = nullptr;
+    std::uint64_t sample_every_ = 0;
+    std::function<void(const State<D>&)> sampler_;
 };
 
 } // namespace grains

@@ -223,9 +223,22 @@ RunResult<D> run(const Scene<D>& scene, Method<D>& method, const RunOptions& opt
                                  phases[0].measurements->axis());
         }
     }
+    // Profiles averaged over the output interval: the states the method samples inside it,
+    // with its contacts at them, add to the mean that the output instant's measure() completes.
+    FrameContacts<D> sampled;
     for (Phase<D>& p : phases) {
         p.method->set_progress(options.progress);
         p.method->set_stop(options.stop);
+        const std::int64_t every = p.scene->measure.profile_every;
+        if (p.measurements->has_profiles() && every > 0) {
+            Method<D>* sampling = p.method;
+            Measurements<D>* measuring = p.measurements.get();
+            sampling->set_step_sampler(static_cast<std::uint64_t>(every),
+                                       [sampling, measuring, &sampled](const State<D>& s) {
+                                           sampling->contacts(s, sampled);
+                                           measuring->sample(s, sampled);
+                                       });
+        }
     }
     auto stop_value = [&] {
         return options.stop == nullptr ? 0 : options.stop->load(std::memory_order_relaxed);

@@ -330,6 +330,12 @@ FrameContacts<D> RunReader::read_contacts(std::size_t frame) const {
         out.status.resize(m);
         hdf5::read_dataset(c, "status", H5T_NATIVE_UINT8, m, 0, out.status.data(), path_);
     }
+    if (hdf5::link_exists(c, "last_step_force")) {
+        out.last_step_force.resize(m);
+        hdf5::read_dataset(c, "last_step_force", H5T_NATIVE_DOUBLE, m, D,
+                           out.last_step_force.data(), path_);
+        out.interval_mean = true;
+    }
     return out;
 }
 

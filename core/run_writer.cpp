@@ -123,8 +123,10 @@ void check_frame(const std::filesystem::path& file, std::size_t grains, std::siz
     if (c.j.size() != m || c.shift.size() != m || c.normal.size() != m || c.force.size() != m) {
         misuse(file, "contact arrays i, j, shift, normal, force must have the same length");
     }
-    if ((!c.gap.empty() && c.gap.size() != m) || (!c.status.empty() && c.status.size() != m)) {
-        misuse(file, "contact arrays gap and status must be empty or have one entry a contact");
+    if ((!c.gap.empty() && c.gap.size() != m) || (!c.status.empty() && c.status.size() != m) ||
+        (!c.last_step_force.empty() && c.last_step_force.size() != m)) {
+        misuse(file, "contact arrays gap, status and last_step_force must be empty or have one "
+                     "entry a contact");
     }
     for (std::size_t k = 0; k < m; ++k) {
         if (c.i[k] >= grains || c.j[k] >= grains + walls) {
@@ -599,6 +601,10 @@ void RunWriter<D>::write_frame(const State<D>& state, const FrameContacts<D>& co
         if (!contacts.status.empty() || m == 0) {
             hdf5::write_dataset(c, "status", H5T_NATIVE_UINT8, m, 0, contacts.status.data(), dcpl,
                                 path_);
+        }
+        if (!contacts.last_step_force.empty()) {
+            hdf5::write_dataset(c, "last_step_force", H5T_NATIVE_DOUBLE, m, D,
+                                contacts.last_step_force.data(), dcpl, path_);
         }
         check_status(group.close(), path_, "close group contacts");
         check_status(frame.close(), path_, "close frame " + name);

@@ -822,13 +822,17 @@ void ContactDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) 
     // mean force (sliding on the Coulomb cone, sticking inside it, open if not compressive):
     // the candidates in key order, merged with the departed ones (sorted by key, a key departed
     // more than once adding up), a key both departed and present again being one contact.
+    // With each, the force of the last step (contact_force; zero for a departed contact), from
+    // which the measurements take the network at the instant (docs/theory/measurements.md).
     out.clear();
+    out.interval_mean = true;
     if (!(interval_time_ > 0.0)) {
         return;
     }
     const double scale = 1.0 / interval_time_;
-    auto emit = [&](const ContactKey& key, const Vec<D>& impulse, const Vec<D>& normal,
-                    double gap) {
+    auto emit = [&](const ContactKey& key, const Vec<D>& impulse, const Vec<D>& normal, double gap,
+                    const Vec<D>& last) {
+        out.last_step_force.push_back(last);
         out.i.push_back(key.i);
         out.j.push_back(key.j);
         const ImageCount<D> s = contact_shift<D>(key, state.image, state.cell.shear_wraps);
@@ -867,7 +871,7 @@ void ContactDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) 
                 impulse += departed_impulse_[order[q]];
                 last = order[q];
             }
-            emit(key, impulse, departed_normal_[last], departed_gap_[last]);
+            emit(key, impulse, departed_normal_[last], departed_gap_[last], Vec<D>::Zero());
         }
     };
     for (std::size_t c = 0; c < keys.size(); ++c) {
@@ -879,7 +883,11 @@ void ContactDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out) 
             engaged = true;
         }
         if (engaged) {
-            emit(keys[c], impulse, gap_normal_[c], gap_[c]);
+            Vec<D> last = Vec<D>::Zero();
+            if (!contact_force(c, last)) {
+                last.setZero();
+            }
+            emit(keys[c], impulse, gap_normal_[c], gap_[c], last);
         }
     }
     departed_below(nullptr);

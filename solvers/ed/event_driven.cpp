@@ -225,6 +225,7 @@ void EventDriven<D>::contacts(const State<D>& state, FrameContacts<D>& out) cons
         out.status.push_back(r.sliding ? 2 : 1);
     });
     out.complete = engine_.records_complete();
+    out.interval_mean = true;
 }
 
 template <int D>

@@ -225,10 +225,18 @@ void MolecularDynamics<D>::advance(State<D>& state, double until) {
     if (fused_) {
         // One pass a step (fused_pass): the first update and the last evaluation of the advance
         // stand alone, the evaluations and updates between them are paired.
+        // A step sampled inside the interval (Method::set_step_sampler) has its evaluation and
+        // update apart, the same numbers in the same order as the fused pass.
         update(state);
         finish_step(state, time_after());
         while (taken < steps.count && !this->stop_requested()) {
-            fused_pass(state);
+            if (this->sample_due(step_)) {
+                evaluate_forces(state, timestep_);
+                sample(state);
+                update(state);
+            } else {
+                fused_pass(state);
+            }
             finish_step(state, time_after());
         }
         evaluate_forces(state, timestep_);
@@ -237,6 +245,9 @@ void MolecularDynamics<D>::advance(State<D>& state, double until) {
             update(state);
             finish_step(state, time_after());
             evaluate_forces(state, timestep_);
+            if (taken < steps.count && !this->stop_requested() && this->sample_due(step_)) {
+                sample(state);
+            }
         }
     }
     synchronise(state);
@@ -433,25 +444,40 @@ void MolecularDynamics<D>::catch_up_orientation(State<D>& state, std::size_t i) 
 }
 
 template <int D>
-void MolecularDynamics<D>::synchronise(State<D>& state) {
+void MolecularDynamics<D>::synchronous_motion(State<D>& state, std::size_t i) const {
     const double half = previous_half_;
+    const MdBody<D>& b = grains_.body[i];
+    state.position[i] = grains_.sphere[i].x;
+    const double inverse_mass = grains_.inverse_mass[i];
+    if (half > 0.0 && inverse_mass > 0.0) {
+        Vec<D> force;
+        Spin<D> torque;
+        total_force(i, force, torque);
+        state.velocity[i] = b.v + half * (inverse_mass * force + scene_.gravity);
+        state.angular_velocity[i] = b.w + (half * grains_.inverse_inertia[i]) * torque;
+    } else {
+        state.velocity[i] = b.v;
+        state.angular_velocity[i] = b.w;
+    }
+}
+
+template <int D>
+void MolecularDynamics<D>::synchronise(State<D>& state) {
     for (std::size_t i = 0; i < grains_.body.size(); ++i) {
         catch_up_orientation(state, i);
-        const MdBody<D>& b = grains_.body[i];
-        state.position[i] = grains_.sphere[i].x;
-        const double inverse_mass = grains_.inverse_mass[i];
-        if (half > 0.0 && inverse_mass > 0.0) {
-            Vec<D> force;
-            Spin<D> torque;
-            total_force(i, force, torque);
-            state.velocity[i] = b.v + half * (inverse_mass * force + scene_.gravity);
-            state.angular_velocity[i] = b.w + (half * grains_.inverse_inertia[i]) * torque;
-        } else {
-            state.velocity[i] = b.v;
-            state.angular_velocity[i] = b.w;
-        }
+        synchronous_motion(state, i);
     }
     synchronise_boundary(state);
+}
+
+template <int D>
+void MolecularDynamics<D>::sample(State<D>& state) {
+    // The stepping reads the grains' own arrays, never state.position or state.velocity, so
+    // writing them here leaves the run's steps as they are.
+    for (std::size_t i = 0; i < grains_.body.size(); ++i) {
+        synchronous_motion(state, i);
+    }
+    this->sample_step(state);
 }
 
 template <int D>

@@ -96,6 +96,12 @@ class MolecularDynamics final : public Method<D> {
     void check_divergence(const State<D>& state, std::size_t bad) const;
     void catch_up_orientation(State<D>& state, std::size_t i);
     void synchronise(State<D>& state);
+    // Grain i's position and synchronous velocity at the current step into `state`.
+    void synchronous_motion(State<D>& state, std::size_t i) const;
+    // A profile sample inside the interval (Method::set_step_sampler): after the step's force
+    // evaluation, the grains' positions and velocities into `state`, orientations and the
+    // boundary left for synchronise (they do not enter the profiles).
+    void sample(State<D>& state);
     void synchronise_boundary(State<D>& state);
     void check_servo(const std::string& what, double gain, double damping, double stiffness);
     double contact_stiffness(std::uint32_t c) const;

@@ -12,6 +12,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <hdf5.h>
 #include <omp.h>
 
 #include <cmath>
@@ -205,6 +206,57 @@ TEST_CASE("md and cd continued under a massive rigid lid are the uninterrupted r
           "[solvers][restart]") {
     for (const std::string method : {"md", "cd"}) {
         check_continuation(body_scene(method == "md" ? 1.0 : 0.95), method, 6, 1, method + "_body");
+    }
+}
+
+namespace {
+
+// A profile dataset of a run file, flattened, and its row count.
+std::vector<double> restart_profile(const std::filesystem::path& file, const std::string& name,
+                                    hsize_t& rows) {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    const hid_t d = H5Dopen2(f, ("/profiles/" + name).c_str(), H5P_DEFAULT);
+    REQUIRE(d >= 0);
+    const hid_t space = H5Dget_space(d);
+    std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)));
+    H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+    std::size_t count = 1;
+    for (const hsize_t s : dims) {
+        count *= static_cast<std::size_t>(s);
+    }
+    std::vector<double> out(count);
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+    H5Sclose(space);
+    H5Dclose(d);
+    H5Fclose(f);
+    rows = dims[0];
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("md continued with profiles averaged over the interval is the uninterrupted run",
+          "[solvers][restart]") {
+    // Samples every 3 steps of the 20 of an interval: the continued run samples the same steps
+    // from the frame on, its first interval's mean starting empty as the uninterrupted one's.
+    const std::string text =
+        walls_scene(1.0) + "[measure]\nlayer_thickness = 1\nprofile_every = 3\n";
+    for (const int threads : {1, 2}) {
+        const std::string name = "md_profiles_" + std::to_string(threads);
+        check_continuation(text, "md", 3, threads, name);
+        const std::filesystem::path dir = restart_dir();
+        for (const char* profile : {"solid_fraction", "velocity", "velocity_fluctuation", "stress",
+                                    "inertial_number", "lower", "upper"}) {
+            INFO(name << ": profile " << profile);
+            hsize_t full_rows = 0, cont_rows = 0;
+            std::vector<double> a = restart_profile(dir / (name + "_full.h5"), profile, full_rows);
+            const std::vector<double> b =
+                restart_profile(dir / (name + "_cont.h5"), profile, cont_rows);
+            REQUIRE(full_rows == cont_rows + 4);
+            a.erase(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(a.size() / full_rows * 4));
+            CHECK(same_bits(a, b));
+        }
     }
 }
 

@@ -245,6 +245,58 @@ TEST_CASE("measurements: a bed at rest carries the weight above each layer, in m
     }
 }
 
+TEST_CASE("measurements: cd's network is the last step's, whatever the output interval",
+          "[validation][measurements]") {
+    // The frictional bed at rest of the case above in cd, measured at t = 0.02 after intervals
+    // of one step (the interval's mean force is the last step's) and of 20 steps: z, z*, the
+    // rattlers, M and the fabric come from the forces of the last step
+    // (FrameContacts::last_step_force), the same in both; the stress is the interval's mean.
+    Scene<2> scene = hexagonal_bed(8);
+    scene.law.friction = 0.3;
+    scene.cd.timestep = 1e-3;
+    scene.cd.tolerance = 1e-12;
+    scene.duration = 0.02;
+    scene.output_interval = 0.02;
+    ContactDynamics<2> coarse(scene), fine(scene);
+    State<2> a = scene.initial, b = scene.initial;
+    coarse.start(a);
+    coarse.advance(a, 0.02);
+    fine.start(b);
+    for (int k = 1; k <= 20; ++k) {
+        fine.advance(b, 1e-3 * k);
+    }
+    FrameContacts<2> ca, cb;
+    coarse.contacts(a, ca);
+    fine.contacts(b, cb);
+    REQUIRE(ca.size() > 0);
+    REQUIRE(ca.last_step_force.size() == ca.size());
+    CHECK(ca.interval_mean);
+    // The last step's forces are the one-step interval's mean forces.
+    REQUIRE(ca.size() == cb.size());
+    double largest = 0.0;
+    for (std::size_t c = 0; c < cb.size(); ++c) {
+        largest = std::max(largest, cb.force[c].norm());
+    }
+    for (std::size_t c = 0; c < ca.size(); ++c) {
+        CHECK(ca.i[c] == cb.i[c]);
+        CHECK(ca.j[c] == cb.j[c]);
+        CHECK((ca.last_step_force[c] - cb.force[c]).norm() <= 1e-9 * largest);
+    }
+    Measurements<2> ma(scene), mb(scene);
+    const Measured<2> ra = measure_now<2>(scene, coarse, a, ma);
+    const Measured<2> rb = measure_now<2>(scene, fine, b, mb);
+    for (const char* name : {"coordination", "coordination_with_rattlers", "rattler_fraction",
+                             "mobilisation", "fabric_xx", "fabric_yy", "fabric_xy"}) {
+        INFO(name);
+        CHECK(ra(name) == Approx(rb(name)).margin(1e-12));
+    }
+    CHECK(std::isfinite(ra("mobilisation")));
+    CHECK(rb("coordination_with_rattlers") > 2.0);
+    // The stresses are the intervals' means: the bed settles in its first steps, so the 20
+    // steps' mean differs from the last step's, by less than the settling allows.
+    CHECK(ra("stress_yy") == Approx(rb("stress_yy")).epsilon(0.2));
+}
+
 TEST_CASE("measurements: the stress of an elastic hard-disk gas is its collision virial plus n T",
           "[validation][measurements]") {
     GasSpec spec;
