@@ -548,9 +548,11 @@ bool Measurements<D>::measure_state(const State<D>& state, const FrameContacts<D
     for (std::size_t i = 0; i < n; ++i) {
         const double r = 0.5 * scene_.grains.diameter[i];
         const double y = state.position[i][g];
-        solid += region_.periodic_axis
-                     ? grain_volume<D>(2.0 * r)
-                     : grain_volume_below<D>(hi - y, r) - grain_volume_below<D>(lo - y, r);
+        if (series) { // the region's Φ: a series, not a profile
+            solid += region_.periodic_axis
+                         ? grain_volume<D>(2.0 * r)
+                         : grain_volume_below<D>(hi - y, r) - grain_volume_below<D>(lo - y, r);
+        }
         if (N > 0) {
             const double first = std::floor((y - r - profiles_.lower) / h);
             const double last = std::floor((y + r - profiles_.lower) / h);

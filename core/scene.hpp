@@ -86,10 +86,10 @@ struct MeasureSettings {
     double excluded_layers = 0.0; // mean diameters left out of the region next to each bounding
                                   // surface (walls, rough walls, a free surface)
     double layer_thickness = 0.0; // thickness of the profiles' layers at t = 0; 0: no profiles
-    std::int64_t profile_every = 10; // steps between the profile samples averaged over an output
-                                     // interval (md); 0: the output instant alone
-    int min_contacts = 0;            // rattler criterion k; 0: 2 with friction, D + 1 without
-    double force_threshold = 1e-6;   // force-bearing: |F·n| above this fraction of the mean
+    std::int64_t profile_every = 100; // steps between the profile samples averaged over an output
+                                      // interval (md); 0: the output instant alone
+    int min_contacts = 0;             // rattler criterion k; 0: 2 with friction, D + 1 without
+    double force_threshold = 1e-6;    // force-bearing: |F·n| above this fraction of the mean
     double mobilisation_tolerance = 1e-3; // at the Coulomb limit: |F_T| ≥ (1 − tol) μ F_N
 };
 

@@ -620,7 +620,7 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
         scene.measure.excluded_layers = f.number("excluded_layers", Range::non_negative(), 0.0);
         scene.measure.layer_thickness = f.number("layer_thickness", Range::non_negative(), 0.0);
         scene.measure.profile_every =
-            f.integer("profile_every", 0, std::numeric_limits<std::int64_t>::max(), 10);
+            f.integer("profile_every", 0, std::numeric_limits<std::int64_t>::max(), 100);
         scene.measure.min_contacts = static_cast<int>(f.integer("min_contacts", 1, 64, 0));
         scene.measure.force_threshold = f.number("force_threshold", Range::closed(0.0, 1.0), 1e-6);
         scene.measure.mobilisation_tolerance =
