@@ -1,6 +1,7 @@
 #include "problems/cli/validate_command.hpp"
 
 #include "problems/cli/report_text.hpp"
+#include "problems/cli/validate_pictures.hpp"
 #include "problems/report/report_document.hpp"
 #include "problems/validation/test_suites.hpp"
 #include "problems/validation/validation_case.hpp"
@@ -71,6 +72,12 @@ int validate_command(const ValidateCommand& command, std::ostream& out) {
                                   : "Full run: the statistics of the READMEs, [long] tests in."));
     std::size_t rows = 0, failures = 0;
     std::vector<std::vector<std::string>> summary;
+    // The pictures of the cases' runs (problems/cli/validate_pictures.hpp), when Python can draw.
+    const bool pictures = can_draw_pictures(command.python);
+    if (!pictures) {
+        doc.paragraph("No pictures: " + command.python +
+                      " with h5py and matplotlib is needed for the force chains and profiles.");
+    }
 
     for (const ValidationCase& c : validation_cases()) {
         if (!selected(command, c.id)) {
@@ -78,6 +85,7 @@ int validate_command(const ValidateCommand& command, std::ostream& out) {
         }
         out << "  " << c.id << " … " << std::flush;
         const auto t0 = std::chrono::steady_clock::now();
+        const auto written = std::filesystem::file_time_type::clock::now();
         ValidationOutcome o;
         std::string error;
         try {
@@ -104,6 +112,10 @@ int validate_command(const ValidateCommand& command, std::ostream& out) {
         doc.table({"check", "reference", "source", "measured", "tolerance", "result"}, table);
         for (const std::string& note : o.notes) {
             doc.paragraph(note);
+        }
+        if (pictures) {
+            case_pictures(command.python, c.id, runs_written_since(context.scratch_dir, written),
+                          command.directory, doc);
         }
         const bool passed = error.empty() && o.passed();
         summary.push_back(

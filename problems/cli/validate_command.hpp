@@ -9,7 +9,10 @@
 //     through the test program; each test case is a row, its figures in the suite's README.
 // --quick runs the registry's quick variants and the suites without their hidden [long] tests
 // (what CI runs, a few minutes); the full run adds both. DIR/validation.md and
-// DIR/validation.html hold the report. The exit code is 0 if every row passed, 3 if any failed.
+// DIR/validation.html hold the report, with the force-chain picture of the last frame of each
+// method's runs in a case and the profile plots of its runs with profiles
+// (problems/cli/validate_pictures.hpp; none, and a note, without Python's h5py and matplotlib).
+// The exit code is 0 if every row passed, 3 if any failed.
 #include <filesystem>
 #include <ostream>
 #include <string>
@@ -20,9 +23,10 @@ namespace grains {
 struct ValidateCommand {
     bool quick = false;
     std::filesystem::path directory = "validation-report";
-    std::filesystem::path source_dir;    // default: the tree the program was built from
-    std::filesystem::path tests_program; // default: beside the program, tests/grains_tests
-    std::vector<std::string> only;       // case or suite ids to run (default: all)
+    std::filesystem::path source_dir;        // default: the tree the program was built from
+    std::filesystem::path tests_program;     // default: beside the program, tests/grains_tests
+    std::vector<std::string> only;           // case or suite ids to run (default: all)
+    std::string python = "/usr/bin/python3"; // draws the report's pictures
 };
 
 int validate_command(const ValidateCommand& command, std::ostream& out);

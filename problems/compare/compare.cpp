@@ -252,25 +252,11 @@ std::string difference(const std::vector<double>& x, const std::vector<double>& 
 
 bool run_plots(const CompareCommand& command, const std::filesystem::path& dir,
                const std::vector<const Outcome*>& ran, long grain, std::string& note) {
-    const std::filesystem::path script = dir / "plot_runs.py";
-    {
-        std::ofstream s(script);
-        s << plot_script::plot_runs;
-    }
-    std::string line = command.python + " '" + script.string() + "' --out '" + dir.string() +
-                       "' --grain " + std::to_string(grain);
+    std::vector<std::filesystem::path> files;
     for (const Outcome* o : ran) {
-        line += " '" + o->file.string() + "'";
+        files.push_back(o->file);
     }
-    const std::filesystem::path log = dir / "plot_runs.log";
-    line += " >'" + log.string() + "' 2>&1";
-    const int status = std::system(line.c_str());
-    if (status != 0) {
-        note = "The plots could not be made (" + command.python +
-               " with h5py and matplotlib is needed; see " + log.filename().string() + ").";
-        return false;
-    }
-    return true;
+    return draw_run_plots(command.python, dir, files, grain, note);
 }
 
 // The mean of a run's series over its steady part (core/time_statistics.hpp: the MSER-5 start
@@ -566,6 +552,29 @@ MeasuredRegime measured_regime(const AnyScene& scene, const std::filesystem::pat
 
 std::vector<DerivedNumber> derived_numbers(const AnyScene& scene) {
     return std::visit([](const auto& s) { return numbers(s); }, scene);
+}
+
+bool draw_run_plots(const std::string& python, const std::filesystem::path& dir,
+                    const std::vector<std::filesystem::path>& runs, long grain, std::string& note) {
+    const std::filesystem::path script = dir / "plot_runs.py";
+    {
+        std::ofstream s(script);
+        s << plot_script::plot_runs;
+    }
+    std::string line = python + " '" + script.string() + "' --out '" + dir.string() + "' --grain " +
+                       std::to_string(grain);
+    for (const std::filesystem::path& run : runs) {
+        line += " '" + run.string() + "'";
+    }
+    const std::filesystem::path log = dir / "plot_runs.log";
+    line += " >'" + log.string() + "' 2>&1";
+    const int status = std::system(line.c_str());
+    if (status != 0) {
+        note = "The plots could not be made (" + python +
+               " with h5py and matplotlib is needed; see " + log.filename().string() + ").";
+        return false;
+    }
+    return true;
 }
 
 int compare_command(const CompareCommand& command, std::ostream& out) {

@@ -64,6 +64,13 @@ struct MeasuredRegime {
 
 MeasuredRegime measured_regime(const AnyScene& scene, const std::filesystem::path& run);
 
+// Writes problems/compare/plot_runs.py to dir/plot_runs.py and runs it with `python` on the run
+// files, drawing its PNGs (kinetic_energy.png, …, profiles.png when every run has /profiles)
+// into dir; false, with a note for the report, when it could not (no Python, h5py or
+// matplotlib: dir/plot_runs.log says which). `grains validate` draws its profiles with it too.
+bool draw_run_plots(const std::string& python, const std::filesystem::path& dir,
+                    const std::vector<std::filesystem::path>& runs, long grain, std::string& note);
+
 // Returns 0 when the report is written and at least one method ran to the end, 2 otherwise.
 int compare_command(const CompareCommand& command, std::ostream& out);
 

@@ -5,6 +5,7 @@
 #include "core/run_writer.hpp"
 #include "core/scene_reader.hpp"
 #include "problems/cli/picture_command.hpp"
+#include "problems/cli/validate_pictures.hpp"
 #include "problems/compare/compare.hpp"
 #include "solvers/registry.hpp"
 #include "tests/support/lattice_scenes.hpp"
@@ -286,5 +287,31 @@ density = 1
     // Vertical on the page, 0.8 long (in points: the picture's scale, > 0).
     CHECK(std::abs(x1 - x0) < 1e-3 * std::abs(y1 - y0));
     CHECK(std::abs(y1 - y0) > 1.0);
+    std::filesystem::remove_all(picture_scratch("").parent_path());
+}
+
+TEST_CASE("grains validate: a case's runs give a force-chain picture and profile plots",
+          "[problems][picture]") {
+    CHECK_FALSE(can_draw_pictures("/nonexistent/python3"));
+    if (matplotlib_missing()) {
+        WARN("skipped: /usr/bin/python3 with h5py and matplotlib is not installed");
+        return;
+    }
+    // The plane shear of the compare test, with profiles: one md run, as a case leaves it.
+    const std::filesystem::path run =
+        md_run<2>(test::plane_shear_scene(0.002) + "[measure]\nlayer_thickness = 2\n", "case_md");
+    const std::filesystem::path dir = picture_scratch("validate");
+    std::filesystem::create_directories(dir);
+    const auto before = std::filesystem::file_time_type::min();
+    REQUIRE(runs_written_since(run.parent_path(), before) == std::vector{run});
+    ReportDocument doc;
+    case_pictures("/usr/bin/python3", "cross/case", {run}, dir, doc);
+    const std::string report = doc.markdown();
+    INFO(report);
+    CHECK_THAT(report, Catch::Contains("](cross-case-md-forces.png)"));
+    CHECK_THAT(report, Catch::Contains("](cross-case-profiles.png)"));
+    for (const char* png : {"cross-case-md-forces.png", "cross-case-profiles.png"}) {
+        CHECK(test::read_text(dir / png).substr(0, 8) == "\x89PNG\r\n\x1a\n");
+    }
     std::filesystem::remove_all(picture_scratch("").parent_path());
 }
