@@ -50,7 +50,7 @@ struct FrameContacts {
         complete = true;
         interval_mean = false;
     }
-    // The forces the contact network is built from: the last step's when the method gave them.
+    // The forces the contact network is built from: the last step's when the method has them.
     const std::vector<Vec<D>>& network_force() const {
         return last_step_force.empty() ? force : last_step_force;
     }
