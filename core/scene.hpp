@@ -59,6 +59,7 @@ struct CdSettings {
     bool apgd_coulomb_correction = true; // apgd: fixed point on the de Saxcé term
     double detection_distance = -1.0;    // candidate skin (length); < 0: 0.1 × mean diameter
     double initial_overlap = 1e-3;       // accepted at t = 0, as a fraction of the smaller diameter
+    double stress_filter_time = -1.0;    // τ of the cell drive's stress filter; < 0: 50 Δt
     std::string fclib_dump;              // write one step's problem to this FCLib file
     std::int64_t fclib_dump_step = -1;   // which step (≥ 1); −1: none
 };

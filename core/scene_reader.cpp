@@ -589,6 +589,7 @@ void read_methods(Scene<D>& scene, TomlFields& top, const std::string& path,
         scene.cd.detection_distance = f.number("detection_distance", Range::positive(), -1.0);
         check_skin<D>(f, "detection_distance", scene, scene.cd.detection_distance);
         scene.cd.initial_overlap = f.number("initial_overlap", Range::closed(0.0, 0.1), 1e-3);
+        scene.cd.stress_filter_time = f.number("stress_filter_time", Range::non_negative(), -1.0);
         scene.cd.fclib_dump = f.string("fclib_dump", std::string());
         scene.cd.fclib_dump_step =
             f.integer("fclib_dump_step", 1, std::numeric_limits<std::int64_t>::max(), -1);

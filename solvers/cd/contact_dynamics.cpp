@@ -5,6 +5,7 @@
 #include "core/errors.hpp"
 #include "core/initial_overlaps.hpp"
 #include "core/number_text.hpp"
+#include "core/observables.hpp"
 #include "core/step_grid.hpp"
 #include "solvers/cd/problem_export.hpp"
 
@@ -51,6 +52,9 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
             " steps an interval), so that its frames fall on the output instants";
     }
     nominal_dt_ = dt_ = grid.timestep;
+    // The drive's filter: 50 steps unless given (docs/theory/boundaries.md, "Choosing η in cd").
+    stress_filter_time_ =
+        scene.cd.stress_filter_time >= 0.0 ? scene.cd.stress_filter_time : 50.0 * nominal_dt_;
     if (scene.grain_count() > 0) {
         // Rigid grains cannot start interpenetrating; the small overlaps a cd run itself leaves
         // (its constraints act on velocities, not positions) are accepted, so that a settled
@@ -128,9 +132,11 @@ ContactDynamics<D>::ContactDynamics(const Scene<D>& scene)
 
 template <int D>
 std::vector<std::string> ContactDynamics<D>::series_names() const {
-    return {"active_contacts",   "sticking_contacts",     "sliding_contacts",
-            "solver_iterations", "solver_iterations_max", "solver_residual",
-            "unconverged_steps", "neighbour_rebuilds",    "timestep"};
+    return {"active_contacts",      "sticking_contacts",     "sliding_contacts",
+            "solver_iterations",    "solver_iterations_max", "solver_residual",
+            "unconverged_steps",    "neighbour_rebuilds",    "timestep",
+            "dissipated_energy",    "boundary_work",         "energy_balance",
+            "numerical_dissipation"};
 }
 
 template <int D>
@@ -144,9 +150,13 @@ void ContactDynamics<D>::start(State<D>& state) {
     active_.assign(list_.size(), -1);
     candidate_.clear();
     size_interval_sums(state);
-    // No percussion is known before the first step: a stress axis starts at rest (L̇ = 0).
-    cell_stress_ = scene_.cell.stress;
+    // No percussion is known before the first step: a stress axis starts at rest (L̇ = 0), its
+    // filter at the target.
+    cell_stress_ = drive_stress_ = scene_.cell.stress;
     max_displacement2_ = 0.0;
+    // The energies count from the state after the first rebuild (which wraps the grains).
+    dissipated_ = numerical_dissipation_ = boundary_work_ = 0.0;
+    set_mechanical_energy(state);
 }
 
 template <int D>
@@ -158,6 +168,10 @@ void ContactDynamics<D>::history(const State<D>& state, MethodHistory& out) cons
     out.put("percussion", percussion_);
     out.put("wall_shift", wall_shift_);
     out.put_scalar<Vec<D>>("cell_stress", cell_stress_);
+    out.put_scalar<Vec<D>>("cell_drive_stress", drive_stress_);
+    out.put_scalar("dissipated_energy", dissipated_);
+    out.put_scalar("numerical_dissipation", numerical_dissipation_);
+    out.put_scalar("boundary_work", boundary_work_);
     out.put_scalar("max_displacement2", max_displacement2_);
     out.put_scalar<double>("step", static_cast<double>(step_));
     out.put_scalar("timestep", dt_);
@@ -178,6 +192,10 @@ void ContactDynamics<D>::restore(State<D>& state, const MethodHistory& history) 
     candidate_.clear();
     wall_shift_ = history.get<double>("wall_shift", scene_.walls.size());
     cell_stress_ = history.get_scalar<Vec<D>>("cell_stress");
+    drive_stress_ = history.get_scalar<Vec<D>>("cell_drive_stress");
+    dissipated_ = history.get_scalar<double>("dissipated_energy");
+    numerical_dissipation_ = history.get_scalar<double>("numerical_dissipation");
+    boundary_work_ = history.get_scalar<double>("boundary_work");
     max_displacement2_ = history.get_scalar<double>("max_displacement2");
     step_ = history.get_scalar<std::uint64_t>("step");
     const double dt = history.get_scalar<double>("timestep");
@@ -190,6 +208,7 @@ void ContactDynamics<D>::restore(State<D>& state, const MethodHistory& history) 
     worst_residual_ = history.get_scalar<double>("worst_residual");
     // A frame ends an interval: the continued run starts a new one, with nothing summed yet.
     size_interval_sums(state);
+    set_mechanical_energy(state);
 }
 
 template <int D>
@@ -208,10 +227,14 @@ void ContactDynamics<D>::rebuild(State<D>& state) {
     list_.rebuild(positions_, state);
     state.position = positions_;
     // A grain wrapped across a face of a moving cell became its image: its velocity jumped
-    // (core/cell.hpp, Cell::wrap).
+    // (core/cell.hpp, Cell::wrap), and the kinetic energy it gained, m (v·δv + |δv|²/2), is
+    // work of the cell (as md's).
     for (const auto& change : list_.velocity_changes) {
-        if (problem_.inverse_mass[change.grain] > 0.0) {
-            state.velocity[change.grain] += change.dv;
+        const std::uint32_t i = change.grain;
+        if (problem_.inverse_mass[i] > 0.0) {
+            boundary_work_ += scene_.grains.mass[i] *
+                              (state.velocity[i].dot(change.dv) + 0.5 * change.dv.squaredNorm());
+            state.velocity[i] += change.dv;
         }
     }
 }
@@ -237,6 +260,7 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
     // early).
     interval_time_ = state.time - start;
     boundary_loads(state);
+    set_mechanical_energy(state);
 }
 
 template <int D>
@@ -304,9 +328,9 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
     }
     const bool stress_axes = list_.moving_cell && scene_.cell.any_stress_axis();
     if (stress_axes) {
-        // The explicit drive: the rate of this step from the stress of the last one
-        // (docs/theory/boundaries.md, "Choosing η").
-        boundary_.set_stress_rates(state.cell, cell_stress_);
+        // The explicit drive: the rate of this step from the filtered stress of the steps before
+        // (docs/theory/boundaries.md, "Choosing η in cd").
+        boundary_.set_stress_rates(state.cell, drive_stress_);
         list_.refresh(state);
     }
     // 1. Free velocities.
@@ -325,6 +349,7 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
         dump_fclib();
     }
     solve();
+    step_energies(state);
     // 4. θ-scheme update of positions, orientations, velocities.
     double max2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -358,6 +383,9 @@ void ContactDynamics<D>::step(State<D>& state, double time) {
         list_.refresh(state);
         if (stress_axes) {
             cell_stress_ = cell_normal_stress(state);
+            // Backward Euler of τ dσ̄/dt = σ − σ̄: α in (0, 1] for any τ ≥ 0 (τ = 0: σ̄ = σ).
+            const double alpha = dt_ / (stress_filter_time_ + dt_);
+            drive_stress_ += alpha * (cell_stress_ - drive_stress_);
         }
     }
 }
@@ -812,6 +840,87 @@ void ContactDynamics<D>::series_values(std::span<double> out) const {
     out[6] = static_cast<double>(interval_unconverged_);
     out[7] = static_cast<double>(list_.rebuilds());
     out[8] = dt_;
+    out[9] = dissipated_ + numerical_dissipation_;
+    out[10] = boundary_work_;
+    out[11] = mechanical_ + dissipated_ + numerical_dissipation_ - boundary_work_;
+    out[12] = numerical_dissipation_;
+}
+
+template <int D>
+void ContactDynamics<D>::set_mechanical_energy(const State<D>& state) {
+    std::vector<double> common(common_series_names<D>().size());
+    common_series_values<D>(scene_, state, common);
+    mechanical_ = common[0] + common[3]; // kinetic + gravitational
+}
+
+template <int D>
+void ContactDynamics<D>::step_energies(const State<D>& state) {
+    // Over the step (docs/theory/cd.md, "Energy balance"), with ū = (u_k + u_{k+1})/2 the mean
+    // of the end velocities at a contact point, a free grain gains exactly
+    // ΔK = (m g Δt + Σ P)·v̄ (+ the moments' Σ (a × P)·ω̄), its position moves by Δt v_θ: so
+    // ΔK + ΔE_g = Σ_c P·(ū_j − ū_i over its free ends) − (θ − ½) Δt m g·Δv. Per contact, P the
+    // impulse exerted by i on j (cohesive percussions included): dissipated −P·(ū_j + J − ū_i);
+    // work of the boundary on the free grains P·ū_i (i not free) − P·ū_j (j not free) − P·J,
+    // J the velocity jump of j's image. A contact between two boundary bodies enters neither.
+    constexpr std::uint32_t no_body = cd::BodyProblem<D>::no_body;
+    const std::size_t n = state.size();
+    const cd::BodyProblem<D>& p = problem_;
+    const std::span<const ContactKey> keys = list_.network().keys();
+    // The mean velocity of a contact's end over the step, and whether it is a free grain.
+    auto end = [&](std::uint32_t grain, std::uint32_t node, const Vec<D>& arm, bool& free) {
+        free = false;
+        if (node == no_body) {
+            return Vec<D>(p.v_free[grain]); // a body of imposed motion: its mean velocity
+        }
+        if (node >= n) {
+            return Vec<D>(0.5 * (slot_velocity_[node - n] + p.v[node]));
+        }
+        free = !scene_.boundary_grain(grain);
+        return Vec<D>(0.5 * (state.velocity[grain] + cross(state.angular_velocity[grain], arm) +
+                             p.v[grain] + cross(p.w[grain], arm)));
+    };
+    Vec<D> P;
+    double dissipated = 0.0, work = 0.0;
+    for (std::size_t c = 0; c < active_.size(); ++c) {
+        if (!contact_percussion(c, P)) {
+            continue;
+        }
+        const std::uint32_t i = keys[c].i, j = list_.body[c];
+        const Vec<D>& normal = gap_normal_[c];
+        bool free_i = false, free_j = false;
+        const Vec<D> vi =
+            end(i, node_[i], Vec<D>(0.5 * scene_.grains.diameter[i] * normal), free_i);
+        Vec<D> vj, jump = Vec<D>::Zero();
+        if (j >= n) {
+            const std::uint32_t b = wall_node_[j - n];
+            vj = b == no_body ? scene_.walls[j - n].velocity
+                              : Vec<D>(0.5 * (slot_velocity_[b - n] + p.v[b]));
+        } else {
+            vj = end(j, node_[j], Vec<D>(-0.5 * scene_.grains.diameter[j] * normal), free_j);
+        }
+        if (!free_i && !free_j) {
+            continue;
+        }
+        if (list_.moving_cell) {
+            jump = list_.velocity_jump[list_.shift[c]];
+        }
+        dissipated -= P.dot(vj + jump - vi);
+        work += (free_i ? 0.0 : P.dot(vi)) - (free_j ? 0.0 : P.dot(vj)) - P.dot(jump);
+    }
+    // The θ-scheme moves a grain by Δt v_θ where its kinetic energy changes with v̄: gravity's
+    // work differs from the change of E_g by (θ − ½) Δt m g·Δv.
+    double numerical = 0.0;
+    if (theta_ != 0.5 && scene_.gravity.squaredNorm() > 0.0) {
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!scene_.boundary_grain(i) && p.inverse_mass[i] > 0.0) {
+                numerical += scene_.grains.mass[i] * scene_.gravity.dot(p.v[i] - state.velocity[i]);
+            }
+        }
+        numerical *= (theta_ - 0.5) * dt_;
+    }
+    dissipated_ += dissipated;
+    boundary_work_ += work;
+    numerical_dissipation_ += numerical;
 }
 
 template <int D>

@@ -26,7 +26,13 @@
 // A moving periodic cell (core/cell.hpp; docs/theory/cd.md, "Periodic cell") enters through its
 // images: the velocity jump J of body j's image adds F_c J to the constant term of contact c and
 // to the relative velocities of the activation test; the cell advances after each step, and a
-// stress axis takes the rate of a step from the normal stress of the previous one (explicit).
+// stress axis takes the rate of a step from the normal stress of the previous steps, filtered
+// exponentially over `[cd] stress_filter_time` (explicit; docs/theory/boundaries.md, "Choosing
+// η in cd").
+// Energy (docs/theory/cd.md, "Energy balance"): each step adds −P·ū (ū the contact's relative
+// velocity at the mean of the step's end velocities) to the dissipated energy, the work of walls,
+// fixed grains, bodies and the cell's images on the free grains to the boundary work, and the
+// θ-scheme's work of gravity, (θ − ½) Δt m g·Δv, to the numerical dissipation.
 // Contact forces and the loads on walls and bodies are reported as output-interval means: the
 // impulse F_cᵀ r_c each contact exchanged over the steps of the interval, divided by the time
 // stepped (docs/theory/cd.md, "Reported forces"); a contact that left the Verlet list within the
@@ -36,7 +42,8 @@
 // Continuation (Method::restore): the history holds the candidates of the Verlet list in their
 // order with the percussions of the last step (the warm start), the list's reference positions,
 // the normal displacement of load-controlled walls beyond their program, the cell's stress of the
-// last step, the step count and length, and the run's solver statistics; with the frame's state
+// last step and its filtered value, the cumulated energies, the step count and length, and the
+// run's solver statistics; with the frame's state
 // that is everything a step reads, so the continued run takes the same steps bit for bit.
 #include "core/boundary_motion.hpp"
 #include "core/contact_components.hpp"
@@ -92,6 +99,11 @@ class ContactDynamics final : public Method<D> {
     void depart_contacts(std::span<const ContactKey> old_keys);
     void reset_interval();
     Vec<D> cell_normal_stress(const State<D>& state) const;
+    // The step's energies: the contacts' dissipation, the boundary's work on the free grains and
+    // the numerical dissipation of θ, from the velocities at t_k (state) and t_{k+1} (problem_).
+    void step_energies(const State<D>& state);
+    // Kinetic and gravitational energy of the free grains (the common series' definition).
+    void set_mechanical_energy(const State<D>& state);
     void dump_fclib() const;
 
     const Scene<D>& scene_;
@@ -156,6 +168,12 @@ class ContactDynamics final : public Method<D> {
     std::uint64_t step_ = 0;
     double max_displacement2_ = 0.0;
     Vec<D> cell_stress_ = Vec<D>::Zero(); // σ_aa measured over the last step (stress axes)
+    // The stress the drive follows: σ̄ ← σ̄ + α (σ − σ̄) after each step, α = Δt/(τ + Δt).
+    Vec<D> drive_stress_ = Vec<D>::Zero();
+    double stress_filter_time_ = 0.0; // τ
+    // Energies cumulated over the run, and K + E_g of the free grains at the last frame.
+    double dissipated_ = 0.0, numerical_dissipation_ = 0.0, boundary_work_ = 0.0;
+    double mechanical_ = 0.0;
     // Statistics of the output interval, and of the run.
     cd::SolverStats last_;
     std::uint64_t interval_iterations_ = 0;

@@ -66,6 +66,26 @@ initial_mean_flow = true
 )" + restart_grains(0.5, 1.0);
 }
 
+// cd in a Lees–Edwards cell sheared at γ̇ = 0.5 with σ_yy → 5, compressed by it into contact:
+// the stress axis follows the filtered stress (τ = 50 Δt = 0.1, about an output interval),
+// part of cd's history.
+std::string cd_cell_scene() {
+    return "dimension = 2\nduration = 1.2\noutput_interval = 0.12\n" + restart_cell_law + R"([cd]
+timestep = 2e-3
+tolerance = 1e-6
+max_iterations = 300
+[cell]
+lower = [0, 0]
+upper = [6, 6]
+control = ["strain_rate", "stress"]
+stress = [0, 5]
+stress_viscosity = 1
+max_strain_rate = 1
+shear_rate = 0.5
+initial_mean_flow = true
+)" + restart_grains(0.5, 0.95);
+}
+
 // Grains under gravity between a floor and a servo-controlled lid, periodic along x: pressed
 // (diameter 1) for md, falling into contact (0.95) for cd, whose solver converges slowly on a
 // pressed square lattice.
@@ -190,6 +210,15 @@ TEST_CASE("md continued between walls under gravity is the uninterrupted run",
     for (const int threads : {1, 2}) {
         check_continuation(walls_scene(1.0), "md", 3, threads,
                            "md_walls_" + std::to_string(threads));
+    }
+}
+
+TEST_CASE("cd continued from a frame of a sheared cell at constant normal stress is the "
+          "uninterrupted run",
+          "[solvers][restart]") {
+    const std::string text = cd_cell_scene();
+    for (const int threads : {1, 2}) {
+        check_continuation(text, "cd", 4, threads, "cd_cell_" + std::to_string(threads));
     }
 }
 

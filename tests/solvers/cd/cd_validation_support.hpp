@@ -31,6 +31,21 @@ Scene<D> load(const std::string& relative, const std::vector<std::string>& overr
     return std::get<Scene<D>>(std::move(any));
 }
 
+// The value of cd's own series `name` at the method's state (the column the run loop writes).
+template <int D>
+double cd_series(const ContactDynamics<D>& cd, const std::string& name) {
+    const std::vector<std::string> names = cd.series_names();
+    std::vector<double> values(names.size());
+    cd.series_values(values);
+    for (std::size_t k = 0; k < names.size(); ++k) {
+        if (names[k] == name) {
+            return values[k];
+        }
+    }
+    FAIL("cd has no series " << name);
+    return 0.0;
+}
+
 // One cd step from the grid point k Δt to (k + 1) Δt.
 template <int D>
 void step_once(ContactDynamics<D>& cd, State<D>& s) {

@@ -564,3 +564,90 @@ TEST_CASE("cd: a sheared assembly at constant normal stress takes the same bits 
     CHECK(one.angular_velocity == two.angular_velocity);
     CHECK(one.cell.length()[1] != s.box.upper[1] - s.box.lower[1]);
 }
+
+namespace {
+
+namespace cd_cell {
+
+// A run of the 64 sheared disks at σ_yy → P: the normal stress of every step after t = 2
+// (measured_stress, from the reported forces), the largest change of its energy balance, the
+// energies' scale (D + W + |balance|) and the final D and W.
+struct DrivenRun {
+    std::vector<double> normal;
+    double worst_balance = 0.0, balance_scale = 0.0, boundary_work = 0.0, dissipated = 0.0;
+};
+
+DrivenRun bounded_drive(double filter_time, double P, double eta, double bound, double duration) {
+    Scene<2> s = dense_sheared(duration, 2e-3);
+    s.cell.shear_rate = 0.5;
+    s.cell.initial_mean_flow = true;
+    s.cell.control = {CellControl::strain_rate, CellControl::stress};
+    s.cell.stress = Vec<2>(0.0, P);
+    s.cell.stress_viscosity = eta;
+    s.cell.max_strain_rate = bound;
+    s.cd.stress_filter_time = filter_time;
+    DrivenRun out;
+    ContactDynamics<2> cd(s);
+    State<2> state = s.initial;
+    cd.start(state);
+    const double start = cd_series(cd, "energy_balance");
+    for (int k = 1; k * s.output_interval <= s.duration + 1e-9; ++k) {
+        cd.advance(state, s.output_interval * k);
+        if (state.time >= 2.0 - 1e-9) {
+            out.normal.push_back(measured_stress(s, cd, state)(1, 1));
+        }
+        out.worst_balance =
+            std::max(out.worst_balance, std::abs(cd_series(cd, "energy_balance") - start));
+        out.balance_scale =
+            std::max(out.balance_scale, cd_series(cd, "dissipated_energy") +
+                                            cd_series(cd, "boundary_work") + std::abs(start));
+    }
+    out.boundary_work = cd_series(cd, "boundary_work");
+    out.dissipated = cd_series(cd, "dissipated_energy");
+    return out;
+}
+
+} // namespace cd_cell
+
+} // namespace
+
+TEST_CASE("cd: a sheared cell at constant normal stress holds the target through a rate bound "
+          "that clips the one-step stress",
+          "[cd][boundary][lees_edwards]") {
+    // The 64 disks sheared at γ̇ = 0.5 with σ_yy → P = 5, η = 250 (above Z ≈ 200: the one-step
+    // drive is stable too) and |L̇/L| ≤ 0.08, which the rate (σ − P)/η reaches at σ = 25. The
+    // stress of a step of these rigid grains spreads by 13 about its mean, heavy-tailed: the
+    // bound clips the one-step stress's spikes, none of the filtered stress's (default τ =
+    // 50 Δt). Measured over 10 time units, σ_yy at every step after t = 2: filtered
+    // 4.92 ± 0.48, one-step 7.58 ± 0.54 (docs/theory/boundaries.md, "Choosing η in cd"). The
+    // filtered drive holds P within 3 blocked standard errors, the one-step drive (τ = 0) lies
+    // above it by more than 3: the check fails if the filter is lost. The error, ~10 % of P,
+    // detects a bias of the size the plane shear had (+40 %).
+    const cd_cell::OneThread one_thread;
+    const double P = 5.0, eta = 250.0, bound = 0.08;
+    const cd_cell::DrivenRun filtered = cd_cell::bounded_drive(-1.0, P, eta, bound, 10.0);
+    const cd_cell::DrivenRun one_step = cd_cell::bounded_drive(0.0, P, eta, bound, 10.0);
+    const BlockedMean f = blocked_mean(filtered.normal), o = blocked_mean(one_step.normal);
+    INFO("filtered σ_yy " << f.mean << " ± " << f.standard_error << ", one-step " << o.mean << " ± "
+                          << o.standard_error);
+    CHECK(f.standard_error < 0.15 * P);
+    CHECK(std::abs(f.mean - P) < 3.0 * f.standard_error);
+    CHECK(o.mean - P > 3.0 * o.standard_error);
+}
+
+TEST_CASE("cd: the energy balance of a sheared cell at constant normal stress closes to round-off",
+          "[cd][boundary][lees_edwards][energy]") {
+    // E_k + D − W of the 64 sheared disks (no gravity) over 5000 steps: the images' jumps, the
+    // wraps across the sheared face and the moving stress axis enter W (docs/theory/cd.md,
+    // "Energy balance"). The balance is an identity of the step's velocities: its error is the
+    // round-off of the sums, each step adding ~100 contact terms rounded at ε relative to
+    // quantities below the scale D + W + |E|: measured 1.1·10⁻¹⁵ of the scale (5 ε), allowed
+    // 10⁻¹³ (450 ε). The shear does work (W > 0) and the contacts dissipate most of it.
+    const cd_cell::OneThread one_thread;
+    const cd_cell::DrivenRun run = cd_cell::bounded_drive(-1.0, 5.0, 250.0, 0.08, 2.0);
+    INFO("balance moved by " << run.worst_balance << " of " << run.balance_scale << "; W "
+                             << run.boundary_work << ", D " << run.dissipated);
+    CHECK(run.worst_balance < 1e-13 * run.balance_scale);
+    CHECK(run.boundary_work > 0.0);
+    CHECK(run.dissipated > 0.5 * run.boundary_work);
+}
