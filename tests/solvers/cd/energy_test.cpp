@@ -122,7 +122,7 @@ TEST_CASE("cd: a frictional pile settling on a moving rough floor under a servo 
     // frame: it is an identity of the step's velocities (docs/theory/cd.md, "Energy balance"),
     // its error the round-off of the per-step sums, ~30 contact terms and 20 grains' E_g
     // (m g y ≈ 40) rounded at ε: allowed 10⁻¹³ of the scale |E_g| + D + |W| (450 ε over the 600
-    // steps; measured a few ε). With θ = 1 the numerical dissipation telescopes to
+    // steps; measured 10 ε). With θ = 1 the numerical dissipation telescopes to
     // (θ − ½) Δt Σ m g·(v − v_0) over the free grains: checked to the same round-off.
     const double theta = GENERATE(0.5, 1.0);
     const Scene<2> s = cd_energy::pile_under_lid(theta);

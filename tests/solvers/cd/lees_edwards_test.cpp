@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <tuple>
 #include <utility>
 
 #include <unistd.h>
@@ -547,11 +548,14 @@ TEST_CASE("cd: a sheared assembly at constant normal stress takes the same bits 
         cd.advance(state, s.duration);
         FrameContacts<2> frame;
         cd.contacts(state, frame);
+        std::vector<double> series(cd.series_names().size());
+        cd.series_values(series); // the energies among them
         omp_set_num_threads(before);
-        return std::pair{state, frame};
+        return std::tuple{state, frame, series};
     };
-    const auto [one, one_frame] = run_with(1);
-    const auto [two, two_frame] = run_with(2);
+    const auto [one, one_frame, one_series] = run_with(1);
+    const auto [two, two_frame, two_series] = run_with(2);
+    CHECK(one_series == two_series);
     CHECK(one_frame.size() > 0);
     CHECK(one_frame.i == two_frame.i);
     CHECK(one_frame.j == two_frame.j);
@@ -637,11 +641,11 @@ TEST_CASE("cd: a sheared cell at constant normal stress holds the target through
 
 TEST_CASE("cd: the energy balance of a sheared cell at constant normal stress closes to round-off",
           "[cd][boundary][lees_edwards][energy]") {
-    // E_k + D − W of the 64 sheared disks (no gravity) over 5000 steps: the images' jumps, the
+    // E_k + D − W of the 64 sheared disks (no gravity) over 1000 steps: the images' jumps, the
     // wraps across the sheared face and the moving stress axis enter W (docs/theory/cd.md,
     // "Energy balance"). The balance is an identity of the step's velocities: its error is the
     // round-off of the sums, each step adding ~100 contact terms rounded at ε relative to
-    // quantities below the scale D + W + |E|: measured 1.1·10⁻¹⁵ of the scale (5 ε), allowed
+    // quantities below the scale D + W + |E|: measured 4·10⁻¹⁶ of the scale (2 ε), allowed
     // 10⁻¹³ (450 ε). The shear does work (W > 0) and the contacts dissipate most of it.
     const cd_cell::OneThread one_thread;
     const cd_cell::DrivenRun run = cd_cell::bounded_drive(-1.0, 5.0, 250.0, 0.08, 2.0);
