@@ -872,7 +872,7 @@ void ContactDynamics<D>::step_energies(const State<D>& state) {
             continue;
         }
         const std::uint32_t i = keys[c].i, j = list_.body[c];
-        const Vec<D>& normal = gap_normal_[c];
+        const Vec<D>& normal = list_.network().normal()[c];
         bool free_i = false, free_j = false;
         const Vec<D> vi =
             end(i, node_[i], Vec<D>(0.5 * scene_.grains.diameter[i] * normal), free_i);
