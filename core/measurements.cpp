@@ -516,6 +516,18 @@ bool Measurements<D>::measure_state(const State<D>& state, const FrameContacts<D
     }
     if (n == 0 || free_grains_ == 0 || region_.empty() ||
         !(region_.upper - region_.lower).allFinite()) {
+        // No region (no free grain, or excluded layers wider than the gap): the profiles keep
+        // their layers, with no value.
+        if (layers_ > 0) {
+            profiles_.solid_fraction.assign(layers_, nan);
+            profiles_.velocity.assign(layers_, Vec<D>::Constant(nan));
+            profiles_.velocity_fluctuation.assign(layers_, nan);
+            profiles_.stress.assign(layers_, Tensor<D>::Constant(nan));
+            profiles_.inertial_number.assign(layers_, nan);
+            layer_kinetic_.assign(layers_, Tensor<D>::Constant(nan));
+            layer_contact_.assign(layers_, Tensor<D>::Constant(nan));
+            layer_mass_.assign(layers_, 0.0);
+        }
         return false;
     }
     const double V = region_.volume();

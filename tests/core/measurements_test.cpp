@@ -227,6 +227,27 @@ TEST_CASE("measurements: a run file holds the stress tensors and the profiles",
     std::filesystem::remove(std::filesystem::path(file).replace_extension(".xdmf"));
 }
 
+TEST_CASE("measurements: a region emptied by its excluded layers keeps its profile layers, "
+          "with no value",
+          "[core][measurements]") {
+    // The channel's gap of 10 less 6 layers each side: no region, 4 profile layers all the same.
+    Scene<2> s = channel({{2, 0.5}, {2, 1.5}});
+    s.measure.excluded_layers = 6.0;
+    s.measure.layer_thickness = 2.5;
+    State<2> st = state_of(s);
+    Measurements<2> m(s);
+    const std::vector<double> out = measured(m, st, FrameContacts<2>{});
+    CHECK(std::isnan(value(m, out, "solid_fraction")));
+    const Profiles<2>& p = m.profiles();
+    REQUIRE(p.size() == 4);
+    REQUIRE(p.stress.size() == 4);
+    REQUIRE(p.inertial_number.size() == 4);
+    for (std::size_t k = 0; k < 4; ++k) {
+        CHECK(std::isnan(p.solid_fraction[k]));
+        CHECK(std::isnan(p.stress[k](1, 1)));
+    }
+}
+
 TEST_CASE("measurements: principal stresses of a tilted network in 3D", "[core][measurements]") {
     // Two contacts along orthogonal tilted normals n1, n2 with repulsive forces 3 n1 and 5 n2, in
     // a periodic box of volume 1000, unit grains: σ = (3 n1 n1ᵀ + 5 n2 n2ᵀ)/1000 (branches of
