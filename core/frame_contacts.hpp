@@ -6,7 +6,9 @@
 // Conventions: i is a grain; j a body (a grain, or n + w for wall w); the branch vector is
 // x_j + shift ⊙ L − x_i; normal is the unit vector from i towards j; force is the force exerted
 // by i on j, so that a repulsive contact has force · normal > 0.
+#include "core/contact_network.hpp"
 #include "core/space.hpp"
+#include "core/state.hpp"
 
 #include <array>
 #include <cstdint>
@@ -55,5 +57,20 @@ struct FrameContacts {
         return last_step_force.empty() ? force : last_step_force;
     }
 };
+
+// Appends contact `key`'s bodies and raw periodic shift (contact_shift, core/contact_network.hpp)
+// in `state`'s image counters and Lees–Edwards wraps: the identity part of a frame's entry,
+// before the method adds its normal, force and the rest.
+template <int D>
+void append_contact_identity(FrameContacts<D>& out, const ContactKey& key, const State<D>& state) {
+    out.i.push_back(key.i);
+    out.j.push_back(key.j);
+    const ImageCount<D> s = contact_shift<D>(key, state.image, state.cell.shear_wraps);
+    std::array<std::int32_t, D> shift{};
+    for (int a = 0; a < D; ++a) {
+        shift[a] = s[a];
+    }
+    out.shift.push_back(shift);
+}
 
 } // namespace grains

@@ -870,14 +870,7 @@ void MolecularDynamics<D>::contacts(const State<D>& state, FrameContacts<D>& out
             continue;
         }
         const ContactKey& key = keys[c];
-        out.i.push_back(key.i);
-        out.j.push_back(key.j);
-        const ImageCount<D> s = contact_shift<D>(key, state.image, state.cell.shear_wraps);
-        std::array<std::int32_t, D> shift{};
-        for (int a = 0; a < D; ++a) {
-            shift[a] = s[a];
-        }
-        out.shift.push_back(shift);
+        append_contact_identity(out, key, state);
         out.normal.push_back(list_.network().normal()[c]);
         out.force.push_back(force[c]);
         out.gap.push_back(list_.network().gap()[c]);
