@@ -103,7 +103,7 @@ class Method {
     // continued run samples the same steps), except the advance's last step (the run loop
     // measures that state at the output instant), with `state` holding the positions and
     // velocities of step s and contacts() reporting its contacts. every = 0 or no sampler: none.
-    // md samples; cd, ed and free do not (their profiles are those of the output instants).
+    // md and cd sample; ed and free do not (their profiles are those of the output instants).
     void set_step_sampler(std::uint64_t every, std::function<void(const State<D>&)> sampler) {
         sample_every_ = every;
         sampler_ = std::move(sampler);

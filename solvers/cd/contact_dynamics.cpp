@@ -254,6 +254,11 @@ void ContactDynamics<D>::advance(State<D>& state, double until) {
     for (std::uint64_t k = 1; k <= steps.count && !this->stop_requested(); ++k) {
         step(state, k == steps.count ? until : start + static_cast<double>(k) * dt_);
         this->tick_progress(state.time);
+        // A sample inside the interval for the profiles (Method::set_step_sampler): the state
+        // is the step's own; the frame's contacts are the interval's means, read at its end.
+        if (k < steps.count && this->sample_due(step_)) {
+            this->sample_step(state);
+        }
     }
     // The frame's forces and loads are means over the time stepped (a stop may end the interval
     // early).

@@ -127,12 +127,13 @@ std::vector<std::string> timing(double duration, double interval) {
 }
 
 std::filesystem::path run_text(const std::string& text, const std::string& name, int threads = 1,
-                               const std::vector<std::string>& overrides = {}) {
+                               const std::vector<std::string>& overrides = {},
+                               const std::string& method = "md") {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
     const std::filesystem::path file = averaging_dir() / (name + ".h5");
     const Scene<2> scene = std::get<Scene<2>>(read_scene_text(text, name + ".toml", overrides));
-    std::unique_ptr<Method<2>> md = make_method<2>("md", scene);
+    std::unique_ptr<Method<2>> md = make_method<2>(method, scene);
     RunOptions options;
     options.output = file;
     const RunResult<2> result = run<2>(scene, *md, options);
@@ -224,6 +225,56 @@ TEST_CASE("profiles: the interval mean is the mean of the instantaneous profiles
         // Sampling leaves the run's steps as they were: the series of a run without samples.
         CHECK(same_series(mean, run_scene(0.02, 0, "_none")));
     }
+}
+
+TEST_CASE("profiles: cd's grain profiles are the mean of the instants of its steps",
+          "[core][measurements][profiles][cd]") {
+    // The servo pack by cd at Δt = 10⁻³, intervals of 20 steps sampled every 5 against the run
+    // written every 5 steps: Φ, velocity and δv are the means of 4 rows (cd's contact stress is
+    // its percussions' interval mean, averaged by cd itself, and is left out here).
+    auto timed = [](double interval) {
+        std::vector<std::string> t = timing(0.1, interval);
+        t.back() = "cd.timestep=1e-3"; // in place of md's step
+        return t;
+    };
+    const std::filesystem::path mean = run_text(servo_pack(5), "cd_mean", 1, timed(0.02), "cd");
+    const std::filesystem::path each = run_text(servo_pack(0), "cd_each", 1, timed(0.005), "cd");
+    for (const std::string name : {"solid_fraction", "velocity", "velocity_fluctuation"}) {
+        INFO(name);
+        const FlatDataset a = read_flat(mean, "/profiles/" + name);
+        const FlatDataset b = read_flat(each, "/profiles/" + name);
+        REQUIRE(a.shape[0] == 6);
+        REQUIRE(b.shape[0] == 21);
+        const std::size_t w = a.row_size();
+        double largest = 0.0;
+        for (double x : b.values) {
+            largest = std::max(largest, std::abs(x));
+        }
+        for (std::size_t row = 1; row < 6; ++row) {
+            for (std::size_t c = 0; c < w; ++c) {
+                double sum = 0.0;
+                for (std::size_t q = 4 * row - 3; q <= 4 * row; ++q) {
+                    sum += b.values[q * w + c];
+                }
+                INFO("row " << row << ", component " << c);
+                CHECK(a.values[row * w + c] ==
+                      Approx(sum / 4.0).margin(1e-9 * largest).epsilon(1e-9));
+            }
+        }
+    }
+    // The means differ from the instants' profiles: the samples mattered.
+    const FlatDataset a = read_flat(mean, "/profiles/velocity");
+    const FlatDataset b = read_flat(each, "/profiles/velocity");
+    double apart = 0.0;
+    for (std::size_t row = 1; row < 6; ++row) {
+        for (std::size_t c = 0; c < a.row_size(); ++c) {
+            apart = std::max(apart, std::abs(a.values[row * a.row_size() + c] -
+                                             b.values[4 * row * a.row_size() + c]));
+        }
+    }
+    CHECK(apart > 1e-6);
+    // Sampling leaves cd's steps as they were.
+    CHECK(same_series(mean, run_text(servo_pack(0), "cd_none", 1, timed(0.02), "cd")));
 }
 
 TEST_CASE("profiles: one step an interval is the instantaneous profile, bit for bit; 1 and 2 "
