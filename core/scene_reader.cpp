@@ -36,20 +36,6 @@ const toml::table* sub_table(TomlFields& top, std::string_view key) {
     return node->as_table();
 }
 
-const toml::array* table_array(TomlFields& top, std::string_view key) {
-    const toml::node* node = top.raw(key);
-    if (node == nullptr) {
-        return nullptr;
-    }
-    if (node->is_table()) {
-        top.fail(key, "expected an array of tables: write [[" + std::string(key) + "]]");
-    }
-    if (!node->is_array_of_tables()) {
-        top.fail(key, "expected an array of tables [[" + std::string(key) + "]]");
-    }
-    return node->as_array();
-}
-
 template <int D>
 Spin<D> read_spin(TomlFields& f, std::string_view key) {
     if constexpr (D == 2) {
@@ -698,15 +684,15 @@ Scene<D> read_scene(TomlFields& top, const std::string& path, std::string_view t
         read_cell<D>(scene, cell_table, path, text);
         box_table = cell_table;
     }
-    read_walls<D>(scene, table_array(top, "wall"), path, text);
-    const toml::array* body_tables = table_array(top, "body");
+    read_walls<D>(scene, top.table_array("wall"), path, text);
+    const toml::array* body_tables = top.table_array("body");
     read_bodies<D>(scene, body_tables, path, text);
-    read_grains<D>(scene, table_array(top, "grain"), path, text);
-    read_generators<D>(scene, table_array(top, "generate"), path, text);
+    read_grains<D>(scene, top.table_array("grain"), path, text);
+    read_generators<D>(scene, top.table_array("generate"), path, text);
     check_bodies_have_grains<D>(scene, body_tables, path);
     check_periodic_lengths<D>(scene, box_table, path);
     read_methods<D>(scene, top, path, text);
-    read_stage_tables<D>(scene, table_array(top, "stage"), path, text);
+    read_stage_tables<D>(scene, top.table_array("stage"), path, text);
     top.finish();
     validate(scene);
     return scene;

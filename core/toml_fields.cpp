@@ -327,6 +327,20 @@ std::vector<double> TomlFields::numbers(std::string_view key, std::size_t length
     return out;
 }
 
+const toml::array* TomlFields::table_array(std::string_view key) {
+    const toml::node* node = raw(key);
+    if (node == nullptr) {
+        return nullptr;
+    }
+    if (node->is_table()) {
+        fail(key, "expected an array of tables: write [[" + std::string(key) + "]]");
+    }
+    if (!node->is_array_of_tables()) {
+        fail(key, "expected an array of tables [[" + std::string(key) + "]]");
+    }
+    return node->as_array();
+}
+
 std::vector<std::string> TomlFields::strings(std::string_view key,
                                              std::optional<std::vector<std::string>> fallback) {
     const toml::node* node = raw(key);

@@ -69,6 +69,9 @@ class TomlFields {
                                      std::optional<std::vector<std::string>> fallback = {});
     std::vector<double> number_list(std::string_view key,
                                     std::optional<std::vector<double>> fallback = {});
+    // An array of tables [[key]] (nullptr when absent); a single table [key] or any other
+    // value is an error.
+    const toml::array* table_array(std::string_view key);
 
     template <int D>
     Vec<D> vector(std::string_view key, std::optional<Vec<D>> fallback = {}) {

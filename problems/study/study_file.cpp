@@ -15,17 +15,6 @@ namespace grains {
 
 namespace {
 
-const toml::array* tables(TomlFields& top, std::string_view key) {
-    const toml::node* node = top.raw(key);
-    if (node == nullptr) {
-        return nullptr;
-    }
-    if (!node->is_array_of_tables()) {
-        top.fail(key, "expected an array of tables [[" + std::string(key) + "]]");
-    }
-    return node->as_array();
-}
-
 // A point or run name becomes a file name: letters, digits and `._-=+` only.
 void check_name(TomlFields& f, const std::string& name) {
     if (name.empty() || name.size() > 64) {
@@ -275,7 +264,7 @@ Study read_study(const std::filesystem::path& path) {
             f.finish();
         }
     }
-    const toml::array* points = tables(top, "point");
+    const toml::array* points = top.table_array("point");
     if (points == nullptr) {
         top.fail_table("a study needs at least one [[point]]");
     }
@@ -289,7 +278,7 @@ Study read_study(const std::filesystem::path& path) {
         }
         study.points.push_back(std::move(p));
     }
-    if (const toml::array* fits = tables(top, "fit")) {
+    if (const toml::array* fits = top.table_array("fit")) {
         for (std::size_t k = 0; k < fits->size(); ++k) {
             TomlFields f(*fits->get(k)->as_table(), "[[fit]] " + std::to_string(k + 1),
                          path.string(), text);
