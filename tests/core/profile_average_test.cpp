@@ -169,6 +169,37 @@ bool same_series(const std::filesystem::path& a, const std::filesystem::path& b)
     return true;
 }
 
+// Profile `name` of `mean` (intervals of 20 steps, 6 rows) against `each` (the same run written
+// every 5 steps, 21 rows): each row past the first is the mean of 4 rows of `each`, to the
+// round-off of a sum of 4 (the two runs' clocks differ by the round-off of k · interval); row 0,
+// t = 0, has no interval and is the instant alone.
+void check_means_of_four(const std::filesystem::path& mean, const std::filesystem::path& each,
+                         const std::string& name) {
+    INFO(name);
+    const FlatDataset a = read_flat(mean, "/profiles/" + name);
+    const FlatDataset b = read_flat(each, "/profiles/" + name);
+    REQUIRE(a.shape[0] == 6);
+    REQUIRE(b.shape[0] == 21);
+    const std::size_t w = a.row_size();
+    double largest = 0.0;
+    for (double x : b.values) {
+        largest = std::max(largest, std::abs(x));
+    }
+    for (std::size_t row = 1; row < 6; ++row) {
+        for (std::size_t c = 0; c < w; ++c) {
+            double sum = 0.0;
+            for (std::size_t q = 4 * row - 3; q <= 4 * row; ++q) {
+                sum += b.values[q * w + c];
+            }
+            INFO("row " << row << ", component " << c);
+            CHECK(a.values[row * w + c] == Approx(sum / 4.0).margin(1e-9 * largest).epsilon(1e-9));
+        }
+    }
+    for (std::size_t c = 0; c < w; ++c) {
+        CHECK(a.values[c] == b.values[c]);
+    }
+}
+
 } // namespace
 
 TEST_CASE("profiles: the interval mean is the mean of the instantaneous profiles of its steps",
@@ -187,31 +218,7 @@ TEST_CASE("profiles: the interval mean is the mean of the instantaneous profiles
         const std::filesystem::path mean = run_scene(0.02, 5, "_mean");
         const std::filesystem::path each = run_scene(0.005, 0, "_each");
         for (const std::string& name : averaged_profiles) {
-            INFO(name);
-            const FlatDataset a = read_flat(mean, "/profiles/" + name);
-            const FlatDataset b = read_flat(each, "/profiles/" + name);
-            REQUIRE(a.shape[0] == 6);
-            REQUIRE(b.shape[0] == 21);
-            const std::size_t w = a.row_size();
-            double largest = 0.0;
-            for (double x : b.values) {
-                largest = std::max(largest, std::abs(x));
-            }
-            for (std::size_t row = 1; row < 6; ++row) {
-                for (std::size_t c = 0; c < w; ++c) {
-                    double sum = 0.0;
-                    for (std::size_t q = 4 * row - 3; q <= 4 * row; ++q) {
-                        sum += b.values[q * w + c];
-                    }
-                    INFO("row " << row << ", component " << c);
-                    CHECK(a.values[row * w + c] ==
-                          Approx(sum / 4.0).margin(1e-9 * largest).epsilon(1e-9));
-                }
-            }
-            // Row 0, t = 0, has no interval: the instant alone.
-            for (std::size_t c = 0; c < w; ++c) {
-                CHECK(a.values[c] == b.values[c]);
-            }
+            check_means_of_four(mean, each, name);
         }
         // The means differ from the instants' profiles: the samples mattered.
         const FlatDataset a = read_flat(mean, "/profiles/velocity");
@@ -240,27 +247,7 @@ TEST_CASE("profiles: cd's grain profiles are the mean of the instants of its ste
     const std::filesystem::path mean = run_text(servo_pack(5), "cd_mean", 1, timed(0.02), "cd");
     const std::filesystem::path each = run_text(servo_pack(0), "cd_each", 1, timed(0.005), "cd");
     for (const std::string name : {"solid_fraction", "velocity", "velocity_fluctuation"}) {
-        INFO(name);
-        const FlatDataset a = read_flat(mean, "/profiles/" + name);
-        const FlatDataset b = read_flat(each, "/profiles/" + name);
-        REQUIRE(a.shape[0] == 6);
-        REQUIRE(b.shape[0] == 21);
-        const std::size_t w = a.row_size();
-        double largest = 0.0;
-        for (double x : b.values) {
-            largest = std::max(largest, std::abs(x));
-        }
-        for (std::size_t row = 1; row < 6; ++row) {
-            for (std::size_t c = 0; c < w; ++c) {
-                double sum = 0.0;
-                for (std::size_t q = 4 * row - 3; q <= 4 * row; ++q) {
-                    sum += b.values[q * w + c];
-                }
-                INFO("row " << row << ", component " << c);
-                CHECK(a.values[row * w + c] ==
-                      Approx(sum / 4.0).margin(1e-9 * largest).epsilon(1e-9));
-            }
-        }
+        check_means_of_four(mean, each, name);
     }
     // The means differ from the instants' profiles: the samples mattered.
     const FlatDataset a = read_flat(mean, "/profiles/velocity");
